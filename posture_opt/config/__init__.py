@@ -1,0 +1,1 @@
+"""Loading and validating the three YAML worlds: robot, problem, solver profile."""

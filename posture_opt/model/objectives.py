@@ -1,0 +1,94 @@
+"""Metrics (Tables 6-8) and objective kinds (Table 5), as CasADi expressions of the torques.
+
+With x_i = |tau_i| / tau_max_i over all n joints:
+
+    sum_torque_Nm            = sum |tau_i|
+    sum_torque_ratio_pct     = 100 sum x_i
+    min_remaining_torque_Nm  = min_i (tau_max_i - |tau_i|)
+    sum_deviation            = sum (x_i - mean x)^2
+
+Objective kinds (each one expression and a sense; adding a kind touches no solver):
+
+    rate_of_remaining_torque  maximize  sum (1 - x_i^2)                    (case 1)
+    torque_ratio_std          minimize  sqrt(sum (x_i - mean x)^2 / n)      (case 2)
+    min_remaining_torque      maximize  min_i (tau_max_i - |tau_i|)         (case 3)
+    sum_torque_ratio          minimize  sum x_i
+    sum_torque                minimize  sum |tau_i|
+
+Expressions take an ``ops`` object with ``abs`` and ``min`` so that a backend can substitute
+smooth forms (IPOPT: smoothed absolute value, epigraph for the min); :data:`EXACT` is the plain
+non-smooth algebra every result is recomputed with.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import casadi as ca
+
+METRIC_NAMES = ("sum_torque_Nm", "sum_torque_ratio_pct", "min_remaining_torque_Nm", "sum_deviation")
+
+
+class ExactOps:
+    @staticmethod
+    def abs(x):
+        return ca.fabs(x)
+
+    @staticmethod
+    def min(v):
+        return ca.mmin(v)
+
+
+EXACT = ExactOps()
+
+
+def metrics(tau, tau_max, ops=EXACT):
+    """The four metrics of Tables 6-8 as a (4,) expression, METRIC_NAMES order."""
+    a = ops.abs(tau)
+    x = a / tau_max
+    n = tau.shape[0]
+    mean = ca.sum1(x) / n
+    return ca.vertcat(ca.sum1(a), 100 * ca.sum1(x), ops.min(tau_max - a), ca.sum1((x - mean) ** 2))
+
+
+@dataclass(frozen=True)
+class ObjectiveKind:
+    name: str
+    sense: str  # "minimize" | "maximize"
+    expr: Callable  # (tau, tau_max, ops) -> scalar SX
+    description: str
+
+
+def _ratio(tau, tau_max, ops):
+    return ops.abs(tau) / tau_max
+
+
+def _rate_of_remaining(tau, tau_max, ops):
+    return ca.sum1(1 - (tau / tau_max) ** 2)  # |x|^2 = x^2: smooth as it stands
+
+
+def _ratio_std(tau, tau_max, ops):
+    x = _ratio(tau, tau_max, ops)
+    n = tau.shape[0]
+    return ca.sqrt(ca.sum1((x - ca.sum1(x) / n) ** 2) / n)
+
+
+def _min_remaining(tau, tau_max, ops):
+    return ops.min(tau_max - ops.abs(tau))
+
+
+OBJECTIVES = {
+    k.name: k
+    for k in (
+        ObjectiveKind("rate_of_remaining_torque", "maximize", _rate_of_remaining,
+                      "rate of remaining torque, sum (1 - x_i^2) (paper case 1)"),
+        ObjectiveKind("torque_ratio_std", "minimize", _ratio_std,
+                      "standard deviation of the torque ratios (paper case 2)"),
+        ObjectiveKind("min_remaining_torque", "maximize", _min_remaining,
+                      "minimum remaining torque, min (tau_max - |tau|) [Nm] (paper case 3)"),
+        ObjectiveKind("sum_torque_ratio", "minimize", lambda t, tm, ops: ca.sum1(_ratio(t, tm, ops)),
+                      "sum of torque ratios"),
+        ObjectiveKind("sum_torque", "minimize", lambda t, tm, ops: ca.sum1(ops.abs(t)), "sum of |torque| [Nm]"),
+    )
+}
