@@ -135,6 +135,11 @@ class PostureProblem:
         out = self.functions["evaluate"].call({"design": np.asarray(design, float)})
         return {k: np.array(v).ravel() for k, v in out.items()}
 
+    def evaluate_q(self, design, q) -> dict:
+        """Torques, metrics, objective and closure residual at (design, q), without the IK."""
+        out = self.functions["evaluate_q"].call({"design": np.asarray(design, float), "q": np.asarray(q, float)})
+        return {k: np.array(v).ravel() for k, v in out.items()}
+
     def evaluate_batch(self, designs) -> dict:
         """A batch (N, n_design): outputs stacked as (N, ...) arrays, one mapped call."""
         D = np.atleast_2d(np.asarray(designs, float))
@@ -264,6 +269,15 @@ def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective)
                           ik_violation, torque_excess],
         ["design"], ["pose", "q", "tau_Nm", "metrics", "objective", "reach_margin", "lateral_error_m",
                      "limit_excess_rad", "ik_violation", "torque_excess"])
+
+    # the same quantities from an explicit joint vector (IPOPT's answer, trajectories): no IK
+    q_in = ca.SX.sym("q", n)
+    tau_q = fns["torques"](pose_d, q_in)
+    obj_q = objective.kind.expr(tau_q, tau_max, EXACT) if objective is not None else ca.SX(np.nan)
+    fns["evaluate_q"] = ca.Function(
+        "evaluate_q", [d, q_in], [pose_d, tau_q, metrics(tau_q, tau_max), obj_q, fns["closure"](pose_d, q_in),
+                                  ca.sum1(ca.fmax(0, ca.fabs(tau_q) / tau_max - 1))],
+        ["design", "q"], ["pose", "tau_Nm", "metrics", "objective", "closure", "torque_excess"])
     return fns
 
 

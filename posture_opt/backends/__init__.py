@@ -1,0 +1,1 @@
+"""Solver backends behind one interface: ``solve(problem, profile, seed) -> Result``."""

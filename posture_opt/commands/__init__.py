@@ -1,0 +1,5 @@
+"""Sub-commands of the CLI; each module has ``register(subparsers)`` setting ``func``."""
+
+from . import evaluate, validate
+
+COMMANDS = [evaluate, validate]

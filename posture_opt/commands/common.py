@@ -1,0 +1,60 @@
+"""Argument parsing shared by the sub-commands."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+from ..errors import InputError
+
+
+def parse_pose_arg(problem, text: str):
+    """``Px=0.1,Pz=0.7,Ry=-5`` (m and deg, the problem's design variables) -> design vector (SI).
+
+    Unnamed design variables keep their initial values. Values outside the bounds are errors.
+    """
+    design = problem.initial_design.copy()
+    names = [v.name for v in problem.design]
+    seen = set()
+    for item in filter(None, (s.strip() for s in text.split(","))):
+        if "=" not in item:
+            raise InputError("command line", "--pose", "NAME=VALUE items separated by commas", repr(item))
+        key, _, raw = item.partition("=")
+        key = key.strip()
+        key = key[:-4] if key.endswith("_deg") else key
+        if key not in names:
+            raise InputError("command line", f"--pose {key}", f"a design variable of {problem.name}: {names}", repr(key))
+        if key in seen:
+            raise InputError("command line", f"--pose {key}", "each variable once", "a repeat")
+        seen.add(key)
+        try:
+            value = float(raw)
+        except ValueError:
+            raise InputError("command line", f"--pose {key}", "a number", repr(raw)) from None
+        k = names.index(key)
+        var = problem.design[k]
+        lo, hi = var.to_file_units(var.lower), var.to_file_units(var.upper)
+        if not math.isfinite(value) or not lo - 1e-12 <= value <= hi + 1e-12:
+            raise InputError("command line", f"--pose {key}", f"a value within the bounds [{lo:g}, {hi:g}] {var.unit}",
+                             f"{value:g}")
+        design[k] = math.radians(value) if var.unit == "deg" else value
+    return design
+
+
+def print_json(obj) -> None:
+    json.dump(obj, sys.stdout, indent=2, allow_nan=False)
+    sys.stdout.write("\n")
+
+
+def format_table(headers, rows, aligns=None) -> str:
+    """A plain-text table; aligns is a string of 'l'/'r' per column."""
+    cells = [[str(h) for h in headers]] + [[str(c) for c in r] for r in rows]
+    widths = [max(len(r[i]) for r in cells) for i in range(len(headers))]
+    aligns = aligns or "l" + "r" * (len(headers) - 1)
+    lines = []
+    for n, r in enumerate(cells):
+        lines.append("  ".join(c.ljust(w) if a == "l" else c.rjust(w) for c, w, a in zip(r, widths, aligns)).rstrip())
+        if n == 0:
+            lines.append("  ".join("-" * w for w in widths))
+    return "\n".join(lines)

@@ -1,0 +1,64 @@
+"""``posture-opt validate FILE...``: check robot, problem and solver files; say what is wrong."""
+
+from __future__ import annotations
+
+import sys
+
+from ..config.yamlio import load_yaml
+from ..errors import InputError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("validate", help="check robot, problem and solver-profile files")
+    p.add_argument("files", nargs="+", help="YAML files")
+    p.set_defaults(func=run)
+
+
+def kind_of(doc) -> str | None:
+    data = doc.data
+    if "joints" in data or "contacts" in data and "body_pose" not in data:
+        return "robot"
+    if "body_pose" in data or "robot" in data:
+        return "problem"
+    if "backend" in data:
+        return "solver"
+    return None
+
+
+def check_file(path: str) -> str:
+    """Validate one file fully; returns its kind; raises InputError."""
+    doc = load_yaml(path)
+    kind = kind_of(doc)
+    if kind == "robot":
+        from ..model.ik import PlanarIKUnavailable, limb_ik_plan
+        from ..model.robot import load_robot
+
+        robot = load_robot(path)
+        try:
+            limb_ik_plan(robot)
+        except PlanarIKUnavailable as exc:
+            raise InputError(path, "joints", "a tree the planar IK can solve", str(exc)) from None
+    elif kind == "problem":
+        from ..problem import load_problem
+
+        load_problem(path)
+    elif kind == "solver":
+        from ..backends.registry import load_profile
+
+        load_profile(path)
+    else:
+        raise InputError(path, "", "a robot (joints:), problem (body_pose:) or solver profile (backend:) file",
+                         f"top-level keys {sorted(doc.data)}", 1)
+    return kind
+
+
+def run(args) -> int:
+    status = 0
+    for path in args.files:
+        try:
+            kind = check_file(path)
+            print(f"{path}: ok ({kind})")
+        except InputError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            status = 2
+    return status
