@@ -1,5 +1,5 @@
 """Sub-commands of the CLI; each module has ``register(subparsers)`` setting ``func``."""
 
-from . import evaluate, validate
+from . import evaluate, solve, validate
 
-COMMANDS = [evaluate, validate]
+COMMANDS = [evaluate, validate, solve]

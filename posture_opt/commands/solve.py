@@ -1,0 +1,58 @@
+"""``posture-opt solve PROBLEM --solver PROFILE [--seed N] [--json] [--out DIR]``.
+
+Exit status 0 for a feasible answer, 3 for none found (the JSON still written, saying why),
+2 for bad input.
+"""
+
+from __future__ import annotations
+
+from ..backends.registry import load_profile
+from ..problem import load_problem
+from ..solve import check_writable_dir, run_profile, write_result
+from .common import format_table, print_json
+
+
+def register(sub) -> None:
+    p = sub.add_parser("solve", help="optimize the posture with one solver profile")
+    p.add_argument("problem", help="problem YAML file")
+    p.add_argument("--solver", required=True, help="solver profile YAML (solvers/*.yaml)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--out", help="folder for result.json (and history.csv for the GA)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    problem = load_problem(args.problem)
+    profile = load_profile(args.solver)
+    if problem.objective is None:
+        from ..errors import InputError
+
+        raise InputError(args.problem, "objective", "an objective to optimize", "none declared")
+    if args.out:
+        check_writable_dir(args.out)  # before any solving
+    result = run_profile(problem, profile, args.seed)
+    data = result.to_json(problem)
+    if args.out:
+        write_result(result, problem, args.out)
+    if args.json:
+        print_json(data)
+    else:
+        print(render_text(data))
+    return 0 if result.found else 3
+
+
+def render_text(d: dict) -> str:
+    obj = d["objective"]
+    lines = [f"{d['problem']} with {d['solver']} ({d['backend']}): {d['status']}"
+             + (" [interrupted]" if d["interrupted"] else "")]
+    if d["message"]:
+        lines.append(f"  {d['message']}")
+    if d["design"] is not None:
+        lines.append("  design: " + ", ".join(f"{k}={v:.6g}" for k, v in d["design"].items()))
+        lines.append(f"  objective {obj['name']} ({obj['sense']}): {obj['value']:.6g}")
+        m = d["metrics"]
+        lines.append(format_table(["metric", "value"], [[k, f"{v:.6g}"] for k, v in m.items()], "lr"))
+    lines.append(f"  max violation {d['max_violation']}, {d['evaluations']} evaluations, {d['wall_time_s']:.3f} s,"
+                 f" seed {d['seed']}")
+    return "\n".join(lines)

@@ -1,0 +1,72 @@
+"""Run a solver profile on a problem, and write a Result to disk.
+
+``run_profile`` is the one entry point every command uses: it finds the backend through the
+registry and turns an unexpected backend exception into a ``failed`` Result (the reports still
+get a row), while bad input (InputError) and Ctrl-C outside a backend's own handling propagate.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+from .backends.base import Profile, Result, make_result
+from .backends.registry import get_backend
+from .errors import InputError
+
+
+def run_profile(problem, profile: Profile, seed: int | None = None) -> Result:
+    backend = get_backend(profile.backend)
+    if not backend.available():
+        return make_result(problem, profile, design=None, status="failed", raw_status="unavailable",
+                           message=f"backend '{profile.backend}' is not available here", wall_time_s=0.0,
+                           evaluations=0, seed=seed)
+    t0 = time.perf_counter()
+    try:
+        return backend.solve(problem, profile, seed)
+    except (InputError, KeyboardInterrupt):
+        raise
+    except Exception as exc:  # a backend bug or a numerical breakdown: reported, not a traceback
+        return make_result(problem, profile, design=None, status="failed", raw_status=type(exc).__name__,
+                           message=f"{type(exc).__name__}: {exc}", wall_time_s=time.perf_counter() - t0,
+                           evaluations=0, seed=seed)
+
+
+def check_writable_dir(out_dir) -> Path:
+    """Create out_dir if needed and check it can be written; InputError otherwise."""
+    p = Path(out_dir)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=p, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        raise InputError("command line", "--out", "a folder that can be created and written",
+                         f"{out_dir}: {exc.strerror or exc}") from None
+    return p
+
+
+def write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def write_result(result: Result, problem, out_dir) -> list[Path]:
+    """Write result.json and, where the backend kept one, the per-generation log as history.csv."""
+    out = check_writable_dir(out_dir)
+    written = [out / "result.json"]
+    write_atomic(written[0], json.dumps(result.to_json(problem), indent=2, allow_nan=False) + "\n")
+    if result.history:
+        keys = list(result.history[0].keys())
+        tmp = out / ".history.csv.tmp"
+        with tmp.open("w", newline="", encoding="utf-8") as fh:
+            w = csv.DictWriter(fh, fieldnames=keys)
+            w.writeheader()
+            w.writerows(result.history)
+        os.replace(tmp, out / "history.csv")
+        written.append(out / "history.csv")
+    return written
