@@ -1,0 +1,179 @@
+"""The symbolic model: Table 2, Jacobians, IK closure, batch evaluation, cross-checked
+against independent numpy computations."""
+
+import casadi as ca
+import numpy as np
+import pytest
+import yaml
+
+from posture_opt.model.robot import forward_kinematics, jacobian_geometric
+from posture_opt.summary import posture_summary
+
+from conftest import PROBLEMS
+
+# MODEL.md, Table 2 (the reproduction target): angle [deg], torque [Nm] by joint number
+TABLE2 = {
+    3: (14.6965, 30.5000), 4: (-48.3177, -0.2621), 5: (33.6212, 8.0000),
+    9: (-33.6212, -57.5000), 10: (48.3177, -15.9292), 11: (-14.6965, -8.0000),
+    13: (45.0, -11.3137), 14: (45.0, 0.0), 15: (0.0, 0.0),
+    16: (-45.0, 11.3137), 17: (-45.0, 0.0), 18: (0.0, 0.0),
+    1: (0, 0), 2: (0, 0), 6: (0, 0), 7: (0, 0), 8: (0, 0), 12: (0, 0),
+}
+
+
+def test_table2_angles_and_torques(initial_problem):
+    s = posture_summary(initial_problem, initial_problem.initial_design)
+    assert s["ik_ok"]
+    for j in s["joints"]:
+        angle, torque = TABLE2[j["number"]]
+        assert j["angle_deg"] == pytest.approx(angle, abs=1e-3), j["name"]
+        assert j["torque_Nm"] == pytest.approx(torque, abs=1e-3), j["name"]
+
+
+def test_table2_metrics(initial_problem):
+    m = posture_summary(initial_problem, initial_problem.initial_design)["metrics"]
+    assert round(m["sum_torque_Nm"], 4) == 142.8187
+    assert round(m["sum_torque_ratio_pct"], 2) == 101.05
+    assert round(m["min_remaining_torque_Nm"], 2) == 46.49
+    assert round(m["sum_deviation"], 4) == 0.1459
+
+
+def test_reference_block_matches_model(initial_problem):
+    ref = initial_problem.reference
+    s = posture_summary(initial_problem, initial_problem.initial_design)
+    for j in s["joints"]:
+        assert j["angle_deg"] == pytest.approx(ref.joint_angles_deg[j["number"]], abs=1e-3)
+        assert j["torque_Nm"] == pytest.approx(ref.joint_torques_Nm[j["number"]], abs=1e-3)
+
+
+def random_reachable_designs(problem, n, seed):
+    rng = np.random.default_rng(seed)
+    D = rng.uniform(problem.lower, problem.upper, size=(4 * n, problem.n_design))
+    ev = problem.evaluate_batch(D)
+    ok = ev["ik_violation"][:, 0] == 0
+    assert ok.sum() >= n, "too few reachable poses in the box"
+    return D[ok][:n]
+
+
+# ---- an independent numpy forward kinematics, written from MODEL.md's geometry -----------
+def _rot(axis, a):
+    axis = np.asarray(axis, float)
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
+
+
+def numpy_fk(robot_yaml, pose, q):
+    """World position of every contact, walking the YAML tree directly."""
+    spec = yaml.safe_load(open(robot_yaml))
+    joints = {j["name"]: j for j in spec["joints"]}
+    Rx, Ry, Rz = pose[3:]
+    R_body = _rot([1, 0, 0], Rx) @ _rot([0, 1, 0], Ry) @ _rot([0, 0, 1], Rz)
+
+    def frame(name):
+        if name == spec["base"]:
+            return R_body, np.asarray(pose[:3], float)
+        j = joints[name]
+        R_p, p_p = frame(j["parent"])
+        off = j.get("origin_m") or [0, 0, -j["length_m"]]
+        p = p_p + R_p @ np.asarray(off, float)
+        return R_p @ _rot(j["axis"], q[j["number"] - 1]), p
+
+    out = {}
+    for c in spec["contacts"]:
+        R, p = frame(c["parent"])
+        off = c.get("origin_m") or [0, 0, -c["length_m"]]
+        out[c["name"]] = p + R @ np.asarray(off, float)
+    return out
+
+
+def test_fk_matches_independent_numpy(initial_problem):
+    rng = np.random.default_rng(1)
+    robot_yaml = PROBLEMS / "robots" / "humanoid18.yaml"
+    for _ in range(20):
+        pose = np.concatenate([rng.uniform(-0.2, 0.2, 3), rng.uniform(-0.5, 0.5, 3)])
+        q = rng.uniform(-1.5, 1.5, 18)
+        Ts = initial_problem.f("fk")(pose, q)
+        ref = numpy_fk(robot_yaml, pose, q)
+        for c, T in zip(initial_problem.robot.contacts, Ts):
+            np.testing.assert_allclose(np.array(T)[:3, 3], ref[c.name], atol=1e-12)
+
+
+def test_ad_jacobian_equals_geometric_columns(initial_problem):
+    """At random general configurations (any pose, any q), AD == z_i x (p_e - p_i), z_i."""
+    robot = initial_problem.robot
+    pose = ca.SX.sym("pose", 6)
+    q = ca.SX.sym("q", robot.n_joints)
+    frames = forward_kinematics(robot, pose, q)
+    geo = ca.Function("geo", [pose, q], [jacobian_geometric(robot, frames, c.name) for c in robot.contacts])
+    ad = initial_problem.f("jacobians")
+    rng = np.random.default_rng(2)
+    for _ in range(50):
+        p = np.concatenate([rng.uniform(-0.3, 0.3, 3), rng.uniform(-np.pi, np.pi, 3)])
+        qq = rng.uniform(-np.pi, np.pi, robot.n_joints)
+        for J_ad, J_geo in zip(ad(p, qq), geo(p, qq)):
+            np.testing.assert_allclose(np.array(J_ad), np.array(J_geo), atol=1e-12)
+
+
+def test_jacobian_against_finite_differences(initial_problem):
+    rng = np.random.default_rng(3)
+    fk = initial_problem.f("fk")
+    for _ in range(5):
+        p = rng.uniform(-0.3, 0.3, 6)
+        qq = rng.uniform(-1.0, 1.0, 18)
+        Js = initial_problem.f("jacobians")(p, qq)
+        h = 1e-6
+        for k, J in enumerate(Js):
+            J = np.array(J)
+            for i in range(18):
+                dq = np.zeros(18)
+                dq[i] = h
+                dp = (np.array(fk(p, qq + dq)[k])[:3, 3] - np.array(fk(p, qq - dq)[k])[:3, 3]) / (2 * h)
+                np.testing.assert_allclose(J[:3, i], dp, atol=1e-7)
+
+
+@pytest.mark.parametrize("name", ["paper-initial", "paper-case1", "paper-case3"])
+def test_fk_of_ik_closes_every_contact(name):
+    from posture_opt.problem import load_problem
+
+    problem = load_problem(PROBLEMS / f"{name}.yaml")
+    D = random_reachable_designs(problem, 200, seed=4)
+    for d in D:
+        ev = problem.evaluate(d)
+        res = np.array(problem.f("closure")(ev["pose"], ev["q"])).ravel()
+        assert np.max(np.abs(res)) < 1e-9
+
+
+def test_batch_equals_single(initial_problem):
+    rng = np.random.default_rng(5)
+    D = rng.uniform(initial_problem.lower, initial_problem.upper, size=(257, 3))
+    batch = initial_problem.evaluate_batch(D)
+    for i in range(0, 257, 16):
+        one = initial_problem.evaluate(D[i])
+        for key, val in one.items():
+            np.testing.assert_allclose(batch[key][i], val, rtol=0, atol=0, equal_nan=True, err_msg=key)
+
+
+def test_torques_are_jacobian_transpose_wrench(initial_problem):
+    """tau = sum_c J_c^T w_c, recomputed with numpy from the Jacobians."""
+    D = random_reachable_designs(initial_problem, 10, seed=6)
+    for d in D:
+        ev = initial_problem.evaluate(d)
+        Js = initial_problem.f("jacobians")(ev["pose"], ev["q"])
+        W = initial_problem.wrenches
+        tau = sum(np.array(J).T @ W[:, k] for k, J in enumerate(Js))
+        np.testing.assert_allclose(ev["tau_Nm"], tau, atol=1e-12)
+
+
+def test_unreachable_pose_reported_not_nan(initial_problem):
+    # body far back and low, leaning back: the palms cannot be reached
+    s = posture_summary(initial_problem, np.array([0.0, 0.8, np.radians(-15)]))
+    assert not s["ik_ok"]
+    assert {u["limb"] for u in s["unreachable"]} >= {"right_arm", "left_arm"}
+    assert s["metrics"] is None and all(j["torque_Nm"] is None for j in s["joints"])
+
+
+def test_planar_forces_leave_roll_and_yaw_joints_unloaded(initial_problem):
+    D = random_reachable_designs(initial_problem, 50, seed=7)
+    ev = initial_problem.evaluate_batch(D)
+    for idx in (0, 1, 5, 6, 7, 11):
+        assert np.all(np.abs(ev["tau_Nm"][:, idx]) < 1e-12)
