@@ -1,0 +1,100 @@
+"""The side-view stick figure: valid PNG/SVG files, and drawn data on the problem's contacts."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pytest
+
+from posture_opt.plotting.side_view import draw_posture, figure_posture, side_points
+from posture_opt.problem import load_problem
+
+ROOT = Path(__file__).resolve().parents[1]
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return load_problem(ROOT / "problems" / "paper-case3.yaml")
+
+
+DESIGNS = {
+    "initial": None,
+    "case3-like": np.array([0.03, 0.61, np.radians(-1.0)]),
+    "lean-back": np.array([0.12, 0.70, np.radians(-10.0)]),
+}
+
+
+def _posture(problem, design):
+    design = problem.initial_design if design is None else design
+    ev = problem.evaluate(design)
+    assert ev["ik_violation"][0] == 0.0
+    return ev["pose"], ev["q"]
+
+
+def test_backend_is_agg():
+    assert matplotlib.get_backend().lower() == "agg"
+
+
+@pytest.mark.parametrize("name", list(DESIGNS), ids=list(DESIGNS))
+def test_limb_lines_end_on_contact_targets(problem, name):
+    """Each limb polyline runs from its first joint's frame to the contact target (x, z)."""
+    pose, q = _posture(problem, DESIGNS[name])
+    fig = matplotlib.figure.Figure()
+    ax = fig.add_subplot()
+    art = draw_posture(ax, problem, pose, q, label=name)
+    T_joint = problem.f("joint_frames")(pose, q)
+    for c, target in zip(problem.robot.contacts, problem.contacts):
+        x, z = art["limbs"][c.name].get_data()
+        assert np.hypot(x[-1] - target.position_m[0], z[-1] - target.position_m[2]) < 1e-9, c.name
+        root = np.array(T_joint[c.chain[0]])[:3, 3]
+        assert np.hypot(x[0] - root[0], z[0] - root[2]) < 1e-12, c.name
+        style = art["limbs"][c.name].get_linestyle()
+        assert style == ("--" if c.limb.startswith("left") else "-"), (c.name, style)
+    cx, cz = art["cog"].get_data()
+    assert (float(cx[0]), float(cz[0])) == (pose[0], pose[2])
+    assert ax.get_xlabel() == "x [m]" and ax.get_ylabel() == "z [m]"
+    assert ax.get_aspect() == 1.0
+
+
+def test_x_offset_shifts_drawn_data(problem):
+    pose, q = _posture(problem, DESIGNS["case3-like"])
+    fig = matplotlib.figure.Figure()
+    ax = fig.add_subplot()
+    art = draw_posture(ax, problem, pose, q, x_offset=0.5, forces=False, scene=False)
+    pts = side_points(problem, pose, q)
+    for c in problem.robot.contacts:
+        x, z = art["limbs"][c.name].get_data()
+        assert np.allclose(np.c_[x, z], pts["limbs"][c.name] + [0.5, 0.0], atol=1e-12)
+
+
+def test_forces_drawn_once_per_point_and_labelled_in_newton(problem):
+    pose, q = _posture(problem, None)
+    fig = matplotlib.figure.Figure()
+    ax = fig.add_subplot()
+    art = draw_posture(ax, problem, pose, q)
+    texts = [a["text"].get_text() for a in art["forces"]]
+    # two soles at different points, two palms at the same side-view point with the same force
+    assert sorted(texts) == sorted(["(80, 180) N", "(80, 180) N", "2 x (-80, 0) N"])
+    heads = sorted((round(a["head_m"][0], 9), round(a["head_m"][1], 9)) for a in art["forces"])
+    for a in art["forces"]:  # the arrow's length is the force times the scale, ending on the contact
+        assert np.allclose(a["head_m"] - a["tail_m"], 1e-3 * np.array(a["force_N"]), atol=1e-15)
+    expected = sorted({(round(t.position_m[0], 9), round(t.position_m[2], 9)) for t in problem.contacts})
+    assert heads == expected
+
+
+def test_figure_writes_valid_png_and_svg(problem, tmp_path):
+    postures = [(name, *_posture(problem, d)) for name, d in DESIGNS.items()]
+    fig = figure_posture(problem, postures, "paper-case3: three postures")
+    png, svg = tmp_path / "posture.png", tmp_path / "posture.svg"
+    fig.savefig(png, dpi=80)
+    fig.savefig(svg)
+    assert png.read_bytes()[:8] == PNG_SIGNATURE
+    root = ET.parse(svg).getroot()
+    assert root.tag == "{http://www.w3.org/2000/svg}svg"
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert labels[:3] == list(DESIGNS)
+    assert {"right limbs", "left limbs", "COG", "contact force"} <= set(labels)
