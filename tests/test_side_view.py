@@ -76,9 +76,11 @@ def test_forces_drawn_once_per_point_and_labelled_in_newton(problem):
     fig = matplotlib.figure.Figure()
     ax = fig.add_subplot()
     art = draw_posture(ax, problem, pose, q)
-    texts = [a["text"].get_text() for a in art["forces"]]
-    # two soles at different points, two palms at the same side-view point with the same force
-    assert sorted(texts) == sorted(["(80, 180) N", "(80, 180) N", "2 x (-80, 0) N"])
+    texts = [a["text"].get_text() for a in art["forces"] if a["text"] is not None]
+    # two soles at different points, two palms at the same side-view point: three arrows, two labels
+    assert len(art["forces"]) == 3
+    assert sorted(texts) == sorted(["(80, 180) N each", "(-80, 0) N each"])
+    assert sorted(len(a["contacts"]) for a in art["forces"]) == [1, 1, 2]
     heads = sorted((round(a["head_m"][0], 9), round(a["head_m"][1], 9)) for a in art["forces"])
     for a in art["forces"]:  # the arrow's length is the force times the scale, ending on the contact
         assert np.allclose(a["head_m"] - a["tail_m"], 1e-3 * np.array(a["force_N"]), atol=1e-15)

@@ -12,7 +12,8 @@ limb as a polyline from its first joint through its joints to its contact point 
 solid, left dashed; joints as dots), the soles as bars along the sole frame's x axis, and the
 contact forces (the force the environment applies to the robot, world frame) as arrows whose
 heads sit on the contact points, length ``force_scale_m_per_N`` metres per newton, labelled
-in N. Contacts sharing a point and a force (the two palms in side view) share one arrow.
+in N. Contacts sharing a point and a force (the two palms in side view) share one arrow, and
+each distinct force is labelled once.
 """
 
 from __future__ import annotations
@@ -86,40 +87,59 @@ def draw_scene(ax, problem, *, object_width_m: float = OBJECT_WIDTH_M, x_offset:
     return artists
 
 
+def _force_groups(problem, W):
+    """(x, z, fx, fz) -> contact names, for contacts with a non-zero x-z force."""
+    groups: dict = {}
+    for k, t in enumerate(problem.contacts):
+        fx, fz = float(W[0, k]), float(W[2, k])
+        if abs(fx) + abs(fz) < 1e-12:
+            continue
+        key = (round(t.position_m[0], 9), round(t.position_m[2], 9), round(fx, 6), round(fz, 6))
+        groups.setdefault(key, []).append(t.name)
+    return groups
+
+
+def force_note(problem, wrenches=None) -> str:
+    """One line naming the drawn forces, e.g. 'contact forces (fx, fz) [N]: r_sole, l_sole (80, 180); ...'."""
+    W = problem.wrenches if wrenches is None else np.asarray(wrenches, float)
+    by_force: dict = {}
+    for (_x, _z, fx, fz), names in _force_groups(problem, W).items():
+        by_force.setdefault((fx, fz), []).extend(names)
+    parts = [f"{', '.join(names)} ({fx:g}, {fz:g})" for (fx, fz), names in by_force.items()]
+    return "contact forces (fx, fz) [N]: " + "; ".join(parts)
+
+
 def draw_forces(ax, problem, wrenches=None, *, force_scale_m_per_N: float = FORCE_SCALE_M_PER_N,
                 x_offset: float = 0.0, labels: bool = True, fontsize: float = 7) -> list:
     """Contact forces as arrows ending at the contact targets (world x-z components).
 
     wrenches: (6, n_contacts) [f; m] in the world, robot contact order; default the problem's
-    fixed forces. Arrows of contacts with the same point and force are drawn once, labelled
-    with the count. Returns one dict per arrow: contacts (names), head_m and tail_m (x, z),
-    force_N (fx, fz), arrow and text (the artists; text None without labels).
+    fixed forces. Contacts with the same point and force share one arrow; each distinct force
+    is labelled once in N ("each" when several contacts carry it), beyond the tail of its
+    left-most arrow. Returns one dict per arrow: contacts (names), head_m and tail_m (x, z),
+    force_N (fx, fz), arrow and text (the label artist, or None).
     """
     W = problem.wrenches if wrenches is None else np.asarray(wrenches, float)
-    groups: dict = {}
-    for k, t in enumerate(problem.contacts):
-        f_xz = np.array([W[0, k], W[2, k]])
-        key = (round(t.position_m[0], 9), round(t.position_m[2], 9), round(f_xz[0], 6), round(f_xz[1], 6))
-        groups.setdefault(key, []).append(t.name)
     artists = []
-    for (x, z, fx, fz), names in groups.items():
-        if abs(fx) + abs(fz) < 1e-12:
-            continue
+    for (x, z, fx, fz), names in _force_groups(problem, W).items():
         head = np.array([x + x_offset, z])
         tail = head - force_scale_m_per_N * np.array([fx, fz])
         arrow = FancyArrowPatch(tuple(tail), tuple(head), arrowstyle="-|>", mutation_scale=10, color=FORCE_COLOR,
                                 lw=1.6, zorder=6)
         ax.add_patch(arrow)
-        item = {"contacts": tuple(names), "head_m": head, "tail_m": tail, "force_N": (fx, fz), "arrow": arrow,
-                "text": None}
-        artists.append(item)
-        if labels:
-            count = f"{len(names)} x " if len(names) > 1 else ""
-            text = f"{count}({fx:g}, {fz:g}) N"
-            # the label sits beyond the tail, away from the robot
-            d = tail - head
+        artists.append({"contacts": tuple(names), "head_m": head, "tail_m": tail, "force_N": (fx, fz),
+                        "arrow": arrow, "text": None})
+    if labels:
+        by_force: dict = {}
+        for item in artists:
+            by_force.setdefault(item["force_N"], []).append(item)
+        for (fx, fz), items in by_force.items():
+            item = min(items, key=lambda it: it["tail_m"][0])
+            n = sum(len(it["contacts"]) for it in items)
+            text = f"({fx:g}, {fz:g}) N" + (" each" if n > 1 else "")
+            d = item["tail_m"] - item["head_m"]
             d = d / (np.linalg.norm(d) or 1.0)
-            pos = tail + 0.02 * d
+            pos = item["tail_m"] + 0.015 * d  # beyond the tail, away from the robot
             ha = "left" if d[0] > 0.3 else ("right" if d[0] < -0.3 else "center")
             va = "bottom" if d[1] > 0.3 else ("top" if d[1] < -0.3 else "center")
             item["text"] = ax.text(pos[0], pos[1], text, color=FORCE_COLOR, fontsize=fontsize, ha=ha, va=va,
@@ -129,14 +149,15 @@ def draw_forces(ax, problem, wrenches=None, *, force_scale_m_per_N: float = FORC
 
 def draw_posture(ax, problem, pose, q, *, label=None, color=None, alpha: float = 1.0, forces: bool = True,
                  scene: bool = True, wrenches=None, force_scale_m_per_N: float = FORCE_SCALE_M_PER_N,
-                 x_offset: float = 0.0, legend: bool = True, lw: float = 2.0) -> dict:
+                 x_offset: float = 0.0, legend: bool = True, lw: float = 2.0, adjustable: str = "datalim") -> dict:
     """Draw one posture (pose (6,) m/rad, q (n_joints,) rad) on ``ax`` in the x-z plane.
 
     label: legend text of this posture; color: its colour (default matplotlib's next cycle
     colour); alpha: its opacity (fading snapshots); forces: draw the contact-force arrows;
     scene: draw the ground and the object; wrenches: (6, n_contacts) forces to draw instead of
     the problem's; x_offset [m]: shift along x (side-by-side snapshots; the drawn data are
-    shifted too). Returns the artists: ``limbs`` (contact name -> Line2D), ``trunk``, ``cog``,
+    shifted too); adjustable: how the equal aspect is kept ("datalim", or "box" when the caller
+    fixes the limits). Returns the artists: ``limbs`` (contact name -> Line2D), ``trunk``, ``cog``,
     ``soles``, ``forces``, ``scene``.
     """
     pts = side_points(problem, pose, q)
@@ -174,7 +195,7 @@ def draw_posture(ax, problem, pose, q, *, label=None, color=None, alpha: float =
                                 x_offset=x_offset) if forces else []
     if label is not None:
         out["limbs"][robot.contacts[0].name].set_label(label)
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_aspect("equal", adjustable=adjustable)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
     if legend:
@@ -218,4 +239,4 @@ def figure_posture(problem, postures, title: str = "", *, forces: bool = True, f
     return fig
 
 
-__all__ = ["draw_posture", "figure_posture", "side_points", "draw_scene", "draw_forces", "add_legend"]
+__all__ = ["draw_posture", "figure_posture", "side_points", "draw_scene", "draw_forces", "force_note", "add_legend"]

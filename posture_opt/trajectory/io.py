@@ -1,0 +1,123 @@
+"""Trajectory output: ``trajectory.csv``, ``summary.json``, and the atomic output directory.
+
+CSV columns (one row a time step; units in the header names):
+``t_s, s, Px_m, ..., Ry_deg`` (the design variables, file units), ``distance_m, speed_m_s``,
+``q<n>_<joint>_deg`` (18), ``qdot<n>_<joint>_deg_s`` (18), ``tau<n>_<joint>_Nm`` (18),
+``ratio<n>_<joint>_pct`` (|tau| / tau_max, 18), the four metrics, ``closure_max``
+(max |residual|, m and rad) and ``status`` ("ok" or what failed at that step). Numbers carry
+10 significant digits; joint velocities are ``nan`` at steps the IK cannot reach.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..model.objectives import METRIC_NAMES
+
+
+def csv_header(problem) -> list[str]:
+    js = problem.robot.joints
+    design = [f"{v.name}_m" if v.unit == "m" else f"{v.name}_deg" for v in problem.design]
+    return (["t_s", "s"] + design + ["distance_m", "speed_m_s"]
+            + [f"q{j.number}_{j.name}_deg" for j in js] + [f"qdot{j.number}_{j.name}_deg_s" for j in js]
+            + [f"tau{j.number}_{j.name}_Nm" for j in js] + [f"ratio{j.number}_{j.name}_pct" for j in js]
+            + list(METRIC_NAMES) + ["closure_max", "status"])
+
+
+def csv_rows(problem, traj) -> list[list]:
+    ratio = 100 * np.abs(traj.tau_Nm) / problem.torque_max_Nm
+    rows = []
+    for k in range(traj.n_steps):
+        design = [v.to_file_units(x) for v, x in zip(problem.design, traj.design[k])]
+        nums = ([traj.t_s[k], traj.s[k]] + design + [traj.distance_m[k], traj.speed_m_s[k]]
+                + list(np.degrees(traj.q[k])) + list(np.degrees(traj.q_dot[k])) + list(traj.tau_Nm[k])
+                + list(ratio[k]) + list(traj.metrics[k]) + [traj.closure_max[k]])
+        rows.append([f"{float(x):.10g}" for x in nums] + [traj.status[k]])
+    return rows
+
+
+def write_csv(path: Path, problem, traj) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(csv_header(problem))
+        w.writerows(csv_rows(problem, traj))
+
+
+def summary_dict(problem, traj, start_design, target_design, files: list[str]) -> dict:
+    def dd(d):
+        return {v.report_name: v.to_file_units(x) for v, x in zip(problem.design, d)}
+
+    prof = traj.profile
+    return {
+        "problem": problem.name,
+        "ok": traj.ok,
+        "profile": {"name": prof.name, "duration_s": prof.duration_s, "accel_share": prof.accel_share},
+        "dt_s": float(traj.t_s[1] - traj.t_s[0]) if traj.n_steps > 1 else None,
+        "steps": traj.n_steps,
+        "start": dd(start_design),
+        "target": dd(target_design),
+        "path_length_m": traj.path_length_m,
+        "peak_speed_m_s": float(np.max(traj.speed_m_s)),
+        # over the steps that are ok (None when there is none)
+        "max_joint_speed_deg_s": _max_ok(traj, np.degrees(np.max(np.abs(traj.q_dot), axis=1))),
+        "max_closure_residual": _max_ok(traj, traj.closure_max),
+        "min_remaining_torque_Nm": _max_ok(traj, -traj.metrics[:, METRIC_NAMES.index("min_remaining_torque_Nm")],
+                                           sign=-1.0),
+        "snapshot_times_s": [float(traj.t_s[i]) for i in traj.snapshot_indices()],
+        "failed_steps": sum(1 for s in traj.status if s != "ok"),
+        "issues": list(traj.issues),
+        "files": files,
+    }
+
+
+def _max_ok(traj, values, sign: float = 1.0):
+    ok = traj.ok_steps
+    return float(sign * np.max(values[ok])) if ok.any() else None
+
+
+def write_json(path: Path, obj) -> None:
+    with open(path, "w") as fh:
+        json.dump(obj, fh, indent=2, allow_nan=False)
+        fh.write("\n")
+
+
+@contextmanager
+def atomic_dir(out: Path):
+    """Yield a temporary directory beside ``out``; on success it replaces ``out`` in one rename.
+
+    An existing ``out`` directory is moved aside first and removed after the swap; on an
+    exception the temporary directory is removed and ``out`` is left as it was.
+    """
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError("command line", "--out", "a directory (new or existing)", f"'{out}', an existing file")
+    parent = out.resolve().parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError("command line", "--out", "a directory that can be created", f"'{out}': {exc}") from None
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700; the result should look like a plain mkdir
+    try:
+        yield tmp
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    old = None
+    if out.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=parent))
+        os.replace(out, old / out.name)
+    os.replace(tmp, out)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)

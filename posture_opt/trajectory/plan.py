@@ -1,0 +1,136 @@
+"""The trajectory at every time step: poses, IK joint angles, exact joint velocities, torques.
+
+With the design path X(t) = X_B + s(t) (X_T - X_B) (profiles.py) and pose p(t) = pose_of(X(t)):
+
+    q(t)     = IK(p(t))                                 the problem's ``ik`` Function
+    q'(t)    = (dq/dp)(p(t)) p'(t),  p'(t) = s'(t) (p_T - p_B)     exact: dq/dp is CasADi's
+               Jacobian of the ``ik`` output, built once by calling ``ik`` on an SX symbol
+    tau(t)   = torques(p(t), q(t))  [Nm] under the problem's fixed forces; the four metrics
+    r(t)     = closure(p(t), q(t))  residual of every contact (position m, rotation rad)
+
+All steps go through one mapped call per Function. A step is marked when the IK cannot reach a
+limb (negative reach margin, lateral mismatch, a joint past its position limit) or a torque
+passes its limit |tau_i| > tau_max_i; ``issues`` names the time, limb or joint and value.
+At an unreachable step q is the IK's clamped answer (its limb misses the contact: the closure
+residual shows by how much), the torques are those of that q, and q_dot is NaN.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..summary import unreachable_limbs
+from .profiles import VelocityProfile, time_grid
+
+SNAPSHOT_EVERY_S = 0.8  # the paper's Fig. 11: every 4 steps of 0.2 s
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Arrays have one row a time step (N rows); SI units (m, rad, s, Nm)."""
+
+    problem: str
+    profile: VelocityProfile
+    t_s: np.ndarray  # (N,)
+    s: np.ndarray  # (N,) progress in [0, 1]
+    ds_dt: np.ndarray  # (N,) [1/s]
+    d2s_dt2: np.ndarray  # (N,) [1/s^2]
+    design: np.ndarray  # (N, n_design) SI
+    pose: np.ndarray  # (N, 6) m, rad
+    pose_dot: np.ndarray  # (N, 6) m/s, rad/s
+    path_length_m: float  # L, the (x, y, z) distance start -> target (eq. 8)
+    distance_m: np.ndarray  # (N,) s L
+    speed_m_s: np.ndarray  # (N,) s' L
+    q: np.ndarray  # (N, n_joints) rad
+    q_dot: np.ndarray  # (N, n_joints) rad/s; NaN at unreachable steps
+    tau_Nm: np.ndarray  # (N, n_joints)
+    metrics: np.ndarray  # (N, 4), METRIC_NAMES order
+    closure_max: np.ndarray  # (N,) max |residual| over every contact [m, rad]
+    status: tuple  # (N,) "ok" or the step's problems, e.g. "unreachable:right_arm;torque_limit:r_knee_pitch"
+    issues: tuple = field(default_factory=tuple)  # dicts: time_s, kind, limb, joint, value, limit, message
+
+    @property
+    def ok(self) -> bool:
+        return not self.issues
+
+    @property
+    def ok_steps(self) -> np.ndarray:
+        return np.array([s == "ok" for s in self.status])
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.t_s)
+
+    def snapshot_indices(self, every_s: float = SNAPSHOT_EVERY_S) -> list[int]:
+        """Steps nearest to 0, every_s, 2 every_s, ... <= T (the last step always included)."""
+        T = self.t_s[-1]
+        marks = every_s * np.arange(int(math.floor(T / every_s + 1e-9)) + 1)
+        idx = sorted({int(np.argmin(np.abs(self.t_s - m))) for m in marks} | {self.n_steps - 1})
+        return idx
+
+
+def ik_velocity_function(problem) -> ca.Function:
+    """``ik_dot(pose, pose_dot) -> (q, q_dot)``: q_dot = (dq/dpose) pose_dot, by CasADi AD."""
+    pose = ca.SX.sym("pose", 6)
+    pose_dot = ca.SX.sym("pose_dot", 6)
+    q = problem.f("ik")(pose)[0]
+    dq_dpose = ca.jacobian(q, pose)
+    return ca.Function("ik_dot", [pose, pose_dot], [q, ca.mtimes(dq_dpose, pose_dot)], ["pose", "pose_dot"],
+                       ["q", "q_dot"])
+
+
+def plan_trajectory(problem, target_design, profile: VelocityProfile, dt_s: float, start_design=None) -> Trajectory:
+    """Sample the straight-line trajectory start -> target every dt_s (and at the end).
+
+    target_design, start_design: (n_design,) SI; the start defaults to the problem's initial
+    design. Raises InputError for a bad time step (time_grid).
+    """
+    t = time_grid(profile.duration_s, dt_s)
+    start = problem.initial_design if start_design is None else np.asarray(start_design, float)
+    target = np.asarray(target_design, float)
+    s, sd, sdd = profile.s(t), profile.ds_dt(t), profile.d2s_dt2(t)
+    s[0], s[-1] = 0.0, 1.0  # the ends exactly, whatever the rounding of the profile's formula
+    design = start[None, :] + s[:, None] * (target - start)[None, :]
+    design[0], design[-1] = start, target
+    pose_B, pose_T = problem.pose_of(start), problem.pose_of(target)
+    pose = np.array([problem.pose_of(d) for d in design])
+    pose_dot = sd[:, None] * (pose_T - pose_B)[None, :]
+    L = float(np.linalg.norm(pose_T[:3] - pose_B[:3]))
+
+    n = len(t)
+    ev = problem.evaluate_batch(design)
+    q_fn = ik_velocity_function(problem).map(n)
+    q, q_dot = (np.array(a).T for a in q_fn(pose.T, pose_dot.T))
+    closure = np.array(problem.f("closure").map(n)(pose.T, q.T)).T
+    closure_max = np.max(np.abs(closure), axis=1)
+
+    status, issues = [], []
+    tau_max = problem.torque_max_Nm
+    robot = problem.robot
+    for k in range(n):
+        marks = []
+        row = {key: ev[key][k] for key in ("reach_margin", "lateral_error_m", "limit_excess_rad")}
+        for u in unreachable_limbs(problem, row):
+            marks.append(f"unreachable:{u['limb']}")
+            margin = float(row["reach_margin"][[c.name for c in robot.contacts].index(u["contact"])])
+            issues.append({"time_s": float(t[k]), "kind": "unreachable", "limb": u["limb"], "joint": None,
+                           "value": margin, "limit": 0.0,
+                           "message": f"t = {t[k]:.3f} s: IK cannot reach {u['limb']} ({u['contact']}): {u['reason']}"})
+        reachable = not marks
+        over = np.abs(ev["tau_Nm"][k]) - tau_max
+        for i in np.flatnonzero(over > 0) if reachable else []:
+            j = robot.joints[i]
+            marks.append(f"torque_limit:{j.name}")
+            issues.append({"time_s": float(t[k]), "kind": "torque_limit", "limb": robot.limb_of_joint(i),
+                           "joint": j.name, "value": float(ev["tau_Nm"][k][i]), "limit": float(tau_max[i]),
+                           "message": f"t = {t[k]:.3f} s: joint {j.number} {j.name} torque {ev['tau_Nm'][k][i]:.4f} Nm "
+                                      f"exceeds its limit {tau_max[i]:g} Nm"})
+        status.append(";".join(marks) if marks else "ok")
+        if not reachable:  # dq/dpose does not exist where the IK clamps: no joint velocity
+            q_dot[k] = np.nan
+    return Trajectory(problem.name, profile, t, s, sd, sdd, design, pose, pose_dot, L, s * L, sd * L, ev["q"], q_dot,
+                      ev["tau_Nm"], ev["metrics"], closure_max, tuple(status), tuple(issues))
