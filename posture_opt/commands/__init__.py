@@ -1,5 +1,5 @@
 """Sub-commands of the CLI; each module has ``register(subparsers)`` setting ``func``."""
 
-from . import evaluate, solve, validate
+from . import evaluate, solve, trajectory, validate
 
-COMMANDS = [evaluate, validate, solve]
+COMMANDS = [evaluate, validate, solve, trajectory]
