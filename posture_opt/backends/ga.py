@@ -1,0 +1,276 @@
+"""The genetic-algorithm backend on DEAP: the paper's simple GA and a tuned variant.
+
+Maths. Design x in the box [l, u] (SI), objective F(x) with sense s (+1 maximize, -1 minimize),
+g = s F always maximized. From one batch evaluation of the population (``evaluate_batch``):
+
+    V_ik(x)  = ik_violation  >= 0   (sum of negative reach margins 1 - |cos|, lateral mismatch
+                                      [m] and joint-limit excess [rad]; 0 iff the IK solves)
+    V_tau(x) = torque_excess >= 0   (sum_i max(0, |tau_i| / tau_max_i - 1); 0 iff within limits)
+
+``fitness: penalty`` (the paper's penalty formulation; its form is not in the paper, chosen here):
+
+    m(F)  = max(F, eps)                       maximize (F is Sigma(1 - x^2), min remaining, ...)
+    m(F)  = 1 / (1 + max(F, 0))               minimize (the minimized kinds are >= 0)
+    f(x)  = m(F) / (1 + w_tau V_tau)          if the IK solves
+    f(x)  = eps / (1 + w_ik V_ik)             if it does not
+
+f > 0 everywhere, so roulette selection (probability f_k / sum f) is defined; the torque
+penalty is multiplicative (scale-free in F); an IK failure gets a fitness at most eps, below
+every posture the IK reaches, since its torques and F are not those of a posture at all.
+eps = ``penalty.floor``, w_tau = ``penalty.torque_weight``, w_ik = ``penalty.ik_weight``.
+
+``fitness: feasibility_first`` (Deb's rules, for tournaments): the DEAP fitness is the pair
+
+    (-V, g if V = 0 else 0),   V = w_ik V_ik + w_tau V_tau,
+
+compared lexicographically: a feasible individual beats an infeasible one, two feasible ones
+compare by g, two infeasible ones by V.
+
+Loop (written here: DEAP's eaSimple has no elitism). Generation 0 is a uniform random
+population of N; each of the G following generations: select N (roulette or tournament),
+pair neighbours and cross each pair with probability Pc (one-point, or bounded SBX on the
+[0, 1] real genes), mutate every child gene-wise with probability Pm per bit/gene (bit flip,
+or bounded polynomial), evaluate the whole population in ONE ``evaluate_batch`` call, then:
+
+    elitism paper   if no child is as fit as the previous generation's best, that best replaces
+                    the weakest child (the paper's rule)
+    elitism elites  the n_elites best parents replace the n_elites weakest children
+    elitism none    nothing
+
+evaluations = N (G + 1). The DEAP logbook (Result.history) has one row per generation g = 0..G
+over the population that survives it (elites included): gen, evals, n_feasible,
+best_objective and mean_objective (of its feasible individuals, NaN if none), best_fitness and
+mean_fitness, min_violation and mean_violation (V_ik + V_tau). The returned design is the best individual ever evaluated under
+Deb's order (feasible by g, else least V): with elitism it is the final elite. Operators are
+DEAP's, which draw from the global ``random`` module; solve seeds it from ``seed`` and restores
+the caller's state afterwards, so a seed reproduces the run bit for bit. Ctrl-C returns the best
+so far, ``interrupted=True``. Status ``feasible`` or ``infeasible`` (never ``optimal``).
+"""
+
+from __future__ import annotations
+
+import random
+import time
+from contextlib import contextmanager
+from typing import Literal
+
+import numpy as np
+from deap import base, tools
+from pydantic import ConfigDict, Field, model_validator
+
+from ..config.validate import Strict
+from ..problem import IK_TOL_M
+from . import ga_ops as ops
+from .base import make_result, sense_sign
+
+name = "ga"
+
+_STRICT = ConfigDict(**Strict.model_config) | {"strict": True}
+
+
+class Penalty(Strict):
+    """Constants of the penalty / violation measure (see the module docstring)."""
+
+    model_config = _STRICT
+    torque_weight: float = Field(10.0, ge=0)  # w_tau, per unit of summed torque-ratio excess
+    ik_weight: float = Field(100.0, ge=0)  # w_ik, per unit of IK violation
+    floor: float = Field(1e-6, gt=0)  # eps: smallest fitness; IK failures sit at or below it
+
+
+class Options(Strict):
+    """Everything a GA profile may set; unknown keys and wrong types are errors."""
+
+    model_config = _STRICT
+    population: int = Field(100, ge=2)
+    generations: int = Field(300, ge=1)  # bred after the random generation 0
+    coding: Literal["binary", "real"] = "binary"
+    bits_per_variable: int = Field(16, ge=2, le=30)  # binary coding only
+    selection: Literal["roulette", "tournament"] = "roulette"
+    tournament_size: int = Field(3, ge=2)
+    crossover: Literal["one_point", "sbx"] = "one_point"
+    cx_probability: float = Field(0.8, ge=0, le=1)  # Pc, per pair
+    cx_eta: float = Field(15.0, gt=0)  # SBX distribution index
+    mutation: Literal["flip_bit", "polynomial"] = "flip_bit"
+    mutation_probability: float = Field(0.01, ge=0, le=1)  # Pm, per bit (flip_bit) or per gene
+    mut_eta: float = Field(20.0, gt=0)  # polynomial-mutation distribution index
+    fitness: Literal["penalty", "feasibility_first"] = "penalty"
+    penalty: Penalty = Penalty()
+    elitism: Literal["paper", "elites", "none"] = "paper"
+    n_elites: int = Field(1, ge=1)  # elitism: elites
+    progress: bool = True  # progress bar on stderr when it is a terminal
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        if self.coding == "binary" and (self.crossover == "sbx" or self.mutation == "polynomial"):
+            raise ValueError("crossover one_point and mutation flip_bit with coding binary "
+                             "(sbx and polynomial act on real genes)")
+        if self.coding == "real" and self.mutation == "flip_bit":
+            raise ValueError("mutation polynomial with coding real (flip_bit acts on bits)")
+        if self.selection == "roulette" and self.fitness != "penalty":
+            raise ValueError("fitness penalty with selection roulette (roulette needs one positive value)")
+        if self.elitism == "elites" and self.n_elites >= self.population:
+            raise ValueError(f"n_elites below population ({self.population})")
+        return self
+
+
+def available() -> bool:
+    try:
+        import deap  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@contextmanager
+def _seeded_global_random(seed: int):
+    """DEAP's operators use the global ``random``: seed it for the run, then give it back."""
+    saved = random.getstate()
+    random.seed(seed)
+    try:
+        yield random
+    finally:
+        random.setstate(saved)
+
+
+def _toolbox(options) -> base.Toolbox:
+    tb = base.Toolbox()
+    if options.selection == "roulette":
+        tb.register("select", ops.selRoulette)  # DEAP's, O(k log N)
+    else:
+        tb.register("select", tools.selTournament, tournsize=options.tournament_size)
+    if options.crossover == "one_point":
+        tb.register("mate", tools.cxOnePoint)
+    else:
+        tb.register("mate", tools.cxSimulatedBinaryBounded, eta=options.cx_eta, low=0.0, up=1.0)
+    if options.mutation == "flip_bit":
+        tb.register("mutate", tools.mutFlipBit, indpb=options.mutation_probability)
+    else:
+        tb.register("mutate", tools.mutPolynomialBounded, eta=options.mut_eta, low=0.0, up=1.0,
+                    indpb=options.mutation_probability)
+    return tb
+
+
+def _vary(tb, parents, options, rng):
+    """Clone the selected parents, cross neighbour pairs with probability Pc, mutate every child."""
+    kids = [ops.clone(p) for p in parents]
+    for a, b in zip(kids[::2], kids[1::2]):
+        if len(a) > 1 and rng.random() < options.cx_probability:
+            tb.mate(a, b)
+    for k in kids:
+        tb.mutate(k)
+    return kids
+
+
+class _Run:
+    """State of one GA run: the population, the best so far, what was ever met, the logbook."""
+
+    def __init__(self, problem, options, sign):
+        self.problem, self.options, self.sign = problem, options, sign
+        self.fit_cls = ops.FitnessScalar if options.fitness == "penalty" else ops.FitnessLex
+        self.evaluations = 0
+        self.best = None  # (key, design)
+        self.limb_met = np.zeros(len(problem.contacts), bool)
+        self.ik_met = self.torque_met = False
+        self.least = {"reach_margin": -np.inf, "torque_excess": np.inf}
+        self.logbook = tools.Logbook()
+        self.logbook.header = ["gen", "evals", "n_feasible", "best_objective", "mean_objective",
+                               "best_fitness", "mean_fitness", "min_violation", "mean_violation"]
+
+    def evaluate(self, pop):
+        """One evaluate_batch call for the whole population; sets every fitness and measure."""
+        D = ops.decode(pop, self.problem.lower, self.problem.upper, self.options)
+        out = self.problem.evaluate_batch(D)
+        fa = ops.fitness_arrays(out, self.sign, self.options)
+        for ind, v in zip(pop, fa["values"]):
+            ind.fitness.values = v
+        ops.set_measures(pop, fa)
+        self.evaluations += len(pop)
+        viol = fa["v_ik"] + fa["v_tau"]
+        k = int(np.argmax(np.where(fa["feasible"], fa["g"], -np.inf))) if fa["feasible"].any() else int(np.argmin(viol))
+        key = ops.deb_key(float(fa["g"][k]), float(viol[k]))
+        if self.best is None or key > self.best[0]:
+            self.best = (key, D[k].copy())
+        self.limb_met |= ops.limb_ok(out, IK_TOL_M).any(axis=0)
+        self.ik_met |= bool(fa["ik_ok"].any())
+        self.torque_met |= bool(fa["feasible"].any())
+        self.least["reach_margin"] = max(self.least["reach_margin"], float(out["reach_margin"].min(axis=1).max()))
+        if fa["ik_ok"].any():
+            self.least["torque_excess"] = min(self.least["torque_excess"], float(fa["v_tau"][fa["ik_ok"]].min()))
+
+    def record(self, pop, gen: int, evals: int):
+        self.logbook.record(**ops.generation_record(gen, evals, pop, self.sign))
+
+    def unmet_message(self) -> str:
+        """Which constraints no evaluated individual met."""
+        names = [c.name for c in self.problem.contacts]
+        if not self.limb_met.all():
+            never = [n for n, ok in zip(names, self.limb_met) if not ok]
+            return (f"IK: no individual reaches {', '.join(never)} (best worst-limb reach margin "
+                    f"{self.least['reach_margin']:.4g})")
+        if not self.ik_met:
+            return "IK: no individual reaches all contacts at once"
+        if not self.torque_met:
+            return (f"torque limits: no individual the IK reaches is within them (least summed ratio excess "
+                    f"{self.least['torque_excess']:.4g})")
+        return ""
+
+
+def _elitism(options, parents, kids):
+    if options.elitism == "paper":
+        champion = max(parents, key=lambda i: i.fitness)
+        if not any(k.fitness >= champion.fitness for k in kids):
+            worst = min(range(len(kids)), key=lambda i: kids[i].fitness)
+            kids[worst] = ops.clone(champion)
+    elif options.elitism == "elites":
+        elites = tools.selBest(parents, options.n_elites)
+        order = sorted(range(len(kids)), key=lambda i: kids[i].fitness)
+        for slot, e in zip(order, elites):
+            kids[slot] = ops.clone(e)
+    return kids
+
+
+def solve(problem, profile, seed):
+    """Run the GA of ``profile.options`` on ``problem``; the Result is recomputed by make_result."""
+    options = profile.options
+    if seed is None:
+        seed = random.SystemRandom().randrange(2**32)
+    sign = sense_sign(problem)
+    run = _Run(problem, options, sign)
+    progress = ops.Progress(options.generations, options.progress)
+    gen, interrupted = 0, False
+    t0 = time.perf_counter()
+    with _seeded_global_random(seed) as rng:
+        tb = _toolbox(options)
+        try:
+            pop = [ops.Individual(ops.random_genome(rng, problem.n_design, options), run.fit_cls)
+                   for _ in range(options.population)]
+            run.evaluate(pop)
+            run.record(pop, 0, len(pop))
+            for gen in range(1, options.generations + 1):
+                kids = _vary(tb, tb.select(pop, len(pop)), options, rng)
+                run.evaluate(kids)
+                pop = _elitism(options, pop, kids)
+                run.record(pop, gen, len(kids))
+                row = run.logbook[-1]
+                progress.update(gen, row["best_objective"], row["n_feasible"])
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            progress.close()
+    wall = time.perf_counter() - t0
+    done = len(run.logbook) - 1  # generations completed after generation 0
+    extra = {"generations_completed": max(done, 0), "options": options.model_dump()}
+    if run.best is None:
+        return make_result(problem, profile, design=None, status="failed", raw_status="interrupted",
+                           message="interrupted before the first generation was evaluated", wall_time_s=wall,
+                           evaluations=run.evaluations, seed=seed, interrupted=True, extra=extra)
+    feasible = run.best[0][0] == 1
+    msg = []
+    if interrupted:
+        msg.append(f"interrupted at generation {gen} of {options.generations}")
+    if not feasible:
+        msg.append(run.unmet_message() or "the best individual violates a constraint")
+    raw = "interrupted" if interrupted else f"{done} generations"
+    return make_result(problem, profile, design=run.best[1], status="feasible" if feasible else "infeasible",
+                       raw_status=raw, message="; ".join(msg), wall_time_s=wall, evaluations=run.evaluations,
+                       seed=seed, interrupted=interrupted, history=[dict(r) for r in run.logbook], extra=extra)

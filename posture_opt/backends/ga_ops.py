@@ -1,0 +1,198 @@
+"""The GA's own transforms: encoding, fitness from a batch evaluation, individuals, progress.
+
+Encoding (n design variables, box [l, u] in SI):
+
+    binary  genome b in {0,1}^(n*B), B bits per variable, most significant bit first;
+            k_j = sum_i b_(j,i) 2^(B-1-i),   x_j = l_j + k_j / (2^B - 1) * (u_j - l_j)
+    real    genome y in [0,1]^n,             x_j = l_j + y_j (u_j - l_j)
+
+Fitness from one ``problem.evaluate_batch`` of the whole population (see ga.py for the maths):
+``penalty`` gives the positive scalar f (roulette-safe), ``feasibility_first`` the lexicographic
+pair (-V, g) that DEAP's Fitness compares lexicographically (Deb's rules in a tournament).
+
+DEAP's ``creator.create`` registers classes in a global module; the Fitness and Individual
+classes are plain subclasses defined here instead, so that nothing global is created or
+overwritten when solve is called twice.
+"""
+
+from __future__ import annotations
+
+import bisect
+import itertools
+import math
+import random
+import sys
+import time
+
+import numpy as np
+from deap import base
+
+
+class FitnessScalar(base.Fitness):
+    """One maximized positive value: the penalized fitness f."""
+
+    weights = (1.0,)
+
+
+class FitnessLex(base.Fitness):
+    """(-V, g), both maximized, compared lexicographically: feasibility first, then objective."""
+
+    weights = (1.0, 1.0)
+
+
+class Individual(list):
+    """A genome (list of bits or of reals in [0, 1]) with its DEAP fitness."""
+
+    def __init__(self, genes=(), fitness_cls=FitnessScalar):
+        super().__init__(genes)
+        self.fitness = fitness_cls()
+        self.measures = None  # (F, violation, feasible, logged fitness scalar) once evaluated
+
+
+def clone(ind: Individual) -> Individual:
+    """A copy of genome, fitness and measures; cheaper than copy.deepcopy (the tuples are immutable)."""
+    new = Individual(ind, type(ind.fitness))
+    new.fitness.wvalues = ind.fitness.wvalues
+    new.measures = ind.measures
+    return new
+
+
+def selRoulette(individuals, k, fit_attr="fitness"):
+    """DEAP's ``tools.selRoulette`` (same draws, same picks), in O(k log N) instead of O(k N).
+
+    Individuals sorted by decreasing fitness; k spins u ~ U(0, sum f); each picks the first
+    individual whose cumulative f exceeds u (the last one if rounding leaves u at the total,
+    where DEAP's own loop would silently pick nothing). f must be positive.
+    """
+    s_inds = sorted(individuals, key=lambda ind: getattr(ind, fit_attr), reverse=True)
+    f = [getattr(ind, fit_attr).wvalues[0] / getattr(ind, fit_attr).weights[0] for ind in s_inds]
+    cum = list(itertools.accumulate(f))
+    total = sum(getattr(ind, fit_attr).values[0] for ind in individuals)
+    last = len(s_inds) - 1
+    return [s_inds[min(bisect.bisect_right(cum, random.random() * total), last)] for _ in range(k)]
+
+
+# ---- encoding ------------------------------------------------------------------------------------
+def genome_length(n_design: int, options) -> int:
+    return n_design * options.bits_per_variable if options.coding == "binary" else n_design
+
+
+def random_genome(rng, n_design: int, options) -> list:
+    if options.coding == "binary":
+        return [rng.randint(0, 1) for _ in range(genome_length(n_design, options))]
+    return [rng.random() for _ in range(n_design)]
+
+
+def decode(population, lower, upper, options) -> np.ndarray:
+    """(N, n_design) designs in SI from the genomes."""
+    n = lower.shape[0]
+    L = len(population[0])
+    G = np.fromiter(itertools.chain.from_iterable(population), float, len(population) * L).reshape(-1, L)
+    if options.coding == "binary":
+        B = options.bits_per_variable
+        place = 2.0 ** np.arange(B - 1, -1, -1)
+        y = G.reshape(G.shape[0], n, B) @ place / (2.0**B - 1)
+    else:
+        y = G
+    return lower + y * (upper - lower)
+
+
+# ---- fitness -------------------------------------------------------------------------------------
+def fitness_arrays(out: dict, sign: float, options) -> dict:
+    """Per-individual quantities from an evaluate_batch output (arrays of shape (N,)).
+
+    F objective, g = sign F, V_ik, V_tau, feasible, and the fitness values (tuples) per mode.
+    A non-finite objective counts as an IK failure (its pose is not a posture).
+    """
+    F = out["objective"][:, 0]
+    v_ik = out["ik_violation"][:, 0].copy()
+    v_tau = out["torque_excess"][:, 0].copy()
+    bad = ~np.isfinite(F) | ~np.isfinite(v_ik) | ~np.isfinite(v_tau)
+    v_ik[bad] = np.where(np.isfinite(v_ik[bad]) & (v_ik[bad] > 0), v_ik[bad], 1.0)
+    v_tau[bad] = np.where(np.isfinite(v_tau[bad]), v_tau[bad], 0.0)
+    g = sign * F
+    ik_ok = v_ik <= 0
+    feasible = ik_ok & (v_tau <= 0)
+    pen = options.penalty
+    if options.fitness == "penalty":
+        with np.errstate(invalid="ignore"):
+            merit = F if sign > 0 else 1.0 / (1.0 + np.maximum(F, 0.0))
+        merit = np.where(np.isfinite(merit), np.maximum(merit, pen.floor), pen.floor)
+        f = np.where(ik_ok, merit / (1.0 + pen.torque_weight * v_tau), pen.floor / (1.0 + pen.ik_weight * v_ik))
+        values = [(float(x),) for x in f]
+        scalar = f
+    else:
+        V = pen.ik_weight * v_ik + pen.torque_weight * v_tau
+        gf = np.where(feasible, g, 0.0)  # among infeasible individuals only V counts
+        values = [(float(-a), float(b)) for a, b in zip(V, gf)]
+        scalar = np.where(feasible, g, np.nan)
+    return {"F": F, "g": g, "v_ik": v_ik, "v_tau": v_tau, "ik_ok": ik_ok, "feasible": feasible,
+            "values": values, "scalar": scalar}
+
+
+def deb_key(g: float, violation: float) -> tuple:
+    """Feasibility-first order for the best-so-far: feasible by g, infeasible by least violation."""
+    return (1, g) if violation <= 0 else (0, -violation)
+
+
+def limb_ok(out: dict, ik_tol_m: float) -> np.ndarray:
+    """(N, n_contacts) bool: the planar IK reaches that contact within its joint limits."""
+    return ((out["reach_margin"] >= 0) & (np.abs(out["lateral_error_m"]) <= ik_tol_m)
+            & (out["limit_excess_rad"] <= 0))
+
+
+# ---- statistics ----------------------------------------------------------------------------------
+def _nan_stat(fn, a):
+    a = a[np.isfinite(a)]
+    return float(fn(a)) if a.size else math.nan
+
+
+def set_measures(population, fa: dict):
+    """Attach (F, V_ik + V_tau, feasible, fitness scalar) to each evaluated individual."""
+    viol = fa["v_ik"] + fa["v_tau"]
+    for ind, F, v, ok, sc in zip(population, fa["F"], viol, fa["feasible"], fa["scalar"]):
+        ind.measures = (float(F), float(v), bool(ok), float(sc))
+
+
+def generation_record(gen: int, evals: int, population, sign: float) -> dict:
+    """One logbook row over the population that survives the generation (elites included).
+
+    Objective statistics over its feasible individuals (NaN if none); fitness: the penalized
+    scalar f (penalty mode) or g = sign F of the feasible ones (feasibility_first mode).
+    """
+    F, viol, ok, scalar = (np.array(col) for col in zip(*(ind.measures for ind in population)))
+    Ff = F[ok]
+    best_obj = (float(np.max(Ff)) if sign > 0 else float(np.min(Ff))) if Ff.size else math.nan
+    return {"gen": gen, "evals": evals, "n_feasible": int(ok.sum()),
+            "best_objective": best_obj, "mean_objective": float(np.mean(Ff)) if Ff.size else math.nan,
+            "best_fitness": _nan_stat(np.max, scalar), "mean_fitness": _nan_stat(np.mean, scalar),
+            "min_violation": float(np.min(viol)), "mean_violation": float(np.mean(viol))}
+
+
+# ---- progress ------------------------------------------------------------------------------------
+class Progress:
+    """A one-line progress bar on stderr, only when enabled and stderr is a terminal."""
+
+    def __init__(self, total: int, enabled: bool, stream=None):
+        self.stream = stream or sys.stderr
+        self.total = total
+        self.on = enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
+        self._last = 0.0
+
+    def update(self, gen: int, best_objective: float, n_feasible: int):
+        if not self.on:
+            return
+        now = time.perf_counter()
+        if gen < self.total and now - self._last < 0.1:
+            return
+        self._last = now
+        width = 30
+        done = int(width * gen / max(self.total, 1))
+        self.stream.write(f"\rGA [{'#' * done}{'.' * (width - done)}] gen {gen}/{self.total}"
+                          f"  best {best_objective:.6g}  feasible {n_feasible}   ")
+        self.stream.flush()
+
+    def close(self):
+        if self.on:
+            self.stream.write("\n")
+            self.stream.flush()

@@ -1,0 +1,324 @@
+"""The DEAP GA backend: profiles, reproducibility, gaps against an independent optimum, failure paths.
+
+The reference optimum F* is computed here independently of the GA: a uniform grid over the
+design box through ``evaluate_batch`` and a shrinking-box zoom around the best feasible cells
+(case 1's optimum is a vertex of the Pz and Ry bounds and the arms' reach boundary, case 2's
+lies on the Ry bound); case 3's F* = 57.8 Nm follows from the hip-yaw joints, whose torque is
+zero in every pose (so F <= their tau_max), and the straight horizontal arms that attain it.
+"""
+
+from __future__ import annotations
+
+import random
+from pathlib import Path
+
+import numpy as np
+import pytest
+from deap import tools
+
+from posture_opt.backends import ga, ga_ops
+from posture_opt.backends.base import Profile, gap, sense_sign
+from posture_opt.backends.registry import load_profile
+from posture_opt.errors import InputError
+from posture_opt.problem import PostureProblem, load_problem
+
+ROOT = Path(__file__).resolve().parents[1]
+CASES = (1, 2, 3)
+HISTORY_KEYS = {"gen", "evals", "n_feasible", "best_objective", "mean_objective", "best_fitness", "mean_fitness",
+                "min_violation", "mean_violation"}
+
+
+@pytest.fixture(scope="module")
+def problems():
+    return {c: load_problem(ROOT / f"problems/paper-case{c}.yaml") for c in CASES}
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_profile(ROOT / "solvers/sga-paper.yaml")
+
+
+@pytest.fixture(scope="module")
+def tuned():
+    return load_profile(ROOT / "solvers/ga-tuned.yaml")
+
+
+def small(profile, **changes) -> Profile:
+    """The profile with some options changed (a short run), validated again."""
+    data = profile.options.model_dump() | {"progress": False} | changes
+    return Profile(profile.name, "ga", "", ga.Options.model_validate(data))
+
+
+# ---- an independent reference optimum ------------------------------------------------------------
+def _signed_feasible(problem, D):
+    out = problem.evaluate_batch(D)
+    g = sense_sign(problem) * out["objective"][:, 0]
+    bad = (out["ik_violation"][:, 0] > 0) | (out["torque_excess"][:, 0] > 0)
+    return np.where(bad, -np.inf, g)
+
+
+def _box(lo, hi, n):
+    axes = [np.linspace(a, b, n) for a, b in zip(lo, hi)]
+    return np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, len(lo))
+
+
+def reference_optimum(problem, n=25, starts=3, iters=35, m=9, shrink=0.6) -> float:
+    """Best feasible F: an n^3 grid, then from the best cells a box of m^3 points shrinking by 0.6."""
+    lo, hi = problem.lower, problem.upper
+    D = _box(lo, hi, n)
+    g = _signed_feasible(problem, D)
+    best = -np.inf
+    for i in np.argsort(-g)[:starts]:
+        c, gc, w = D[i], g[i], (hi - lo) / (n - 1)
+        for _ in range(iters):
+            D2 = _box(np.maximum(lo, c - w), np.minimum(hi, c + w), m)
+            g2 = _signed_feasible(problem, D2)
+            j = int(np.argmax(g2))
+            if g2[j] >= gc:
+                c, gc = D2[j], g2[j]
+            w = w * shrink
+        best = max(best, gc)
+    return float(sense_sign(problem) * best)
+
+
+def case3_optimum(problem) -> float:
+    """min_i (tau_max_i - |tau_i|) <= tau_max of a joint whose torque is always 0 (hip yaw);
+    attained with both arms straight and horizontal at the palms' height (zero arm torque)."""
+    rng = np.random.default_rng(1)
+    out = problem.evaluate_batch(problem.lower + rng.random((500, 3)) * (problem.upper - problem.lower))
+    idle = np.all(out["tau_Nm"] == 0, axis=0)
+    bound = float(problem.torque_max_Nm[idle].min())
+    zero = np.zeros(problem.robot.n_joints)
+    palm = np.array(problem.f("fk")(np.zeros(6), zero)[2])[:3, 3]  # r_palm with every limb hanging down
+    shoulder = np.array(problem.f("joint_frames")(np.zeros(6), zero)[12])[:3, 3]  # r_shoulder_pitch
+    reach = np.linalg.norm(palm - shoulder)
+    target = problem.contacts[2].position_m
+    straight = np.array([target[0] - reach - shoulder[0], target[2] - shoulder[2], 0.0])
+    ev = problem.evaluate(straight)
+    assert ev["ik_violation"][0] == 0 and ev["torque_excess"][0] == 0
+    assert float(ev["objective"][0]) == pytest.approx(bound, abs=1e-9)
+    return bound
+
+
+@pytest.fixture(scope="module")
+def optimum(problems):
+    return {1: reference_optimum(problems[1]), 2: reference_optimum(problems[2]),
+            3: case3_optimum(problems[3])}
+
+
+def initial_value(problem) -> float:
+    return float(problem.evaluate(problem.initial_design)["objective"][0])
+
+
+# ---- profiles ------------------------------------------------------------------------------------
+def test_paper_profile_is_table_3(paper):
+    o = paper.options
+    assert paper.backend == "ga"
+    assert (o.population, o.generations, o.cx_probability, o.mutation_probability) == (100, 300, 0.8, 0.01)
+    assert (o.coding, o.bits_per_variable, o.selection, o.crossover, o.mutation, o.elitism) == (
+        "binary", 16, "roulette", "one_point", "flip_bit", "paper")
+
+
+def test_tuned_profile_loads(tuned):
+    o = tuned.options
+    assert (o.coding, o.selection, o.crossover, o.mutation, o.fitness, o.elitism) == (
+        "real", "tournament", "sbx", "polynomial", "feasibility_first", "elites")
+    assert o.population * (o.generations + 1) <= 20_000
+
+
+@pytest.mark.parametrize("line, key", [
+    ("populaton: 10", "options.populaton"),
+    ("population: many", "options.population"),
+    ("population: 10.5", "options.population"),
+    ("selection: wheel", "options.selection"),
+    ("penalty: {floor: 0}", "options.penalty.floor"),
+    ("penalty: {weight: 3}", "options.penalty.weight"),
+    ("crossover: sbx", "options"),  # sbx on a binary coding
+], ids=["unknown-key", "not-int", "float-for-int", "bad-choice", "nonpositive", "unknown-nested", "inconsistent"])
+def test_bad_option_is_input_error(tmp_path, line, key):
+    path = tmp_path / "bad.yaml"
+    path.write_text(f"name: bad\nbackend: ga\noptions:\n  {line}\n")
+    with pytest.raises(InputError) as info:
+        load_profile(path)
+    assert info.value.key == key
+    assert info.value.file == str(path) and info.value.line in (3, 4)
+
+
+# ---- operators and fitness -----------------------------------------------------------------------
+def test_roulette_picks_what_deap_picks():
+    rng = random.Random(1)
+    pop = [ga_ops.Individual([i]) for i in range(100)]
+    for ind in pop:
+        ind.fitness.values = (rng.random() + 0.01,)
+    random.seed(5)
+    expected = tools.selRoulette(pop, 100)
+    random.seed(5)
+    assert all(a is b for a, b in zip(ga_ops.selRoulette(pop, 100), expected))
+
+
+def test_decode_binary_and_real():
+    lo, hi = np.array([0.0, -1.0]), np.array([1.0, 3.0])
+    binary = ga.Options(bits_per_variable=3)
+    D = ga_ops.decode([[0, 0, 0, 1, 1, 1], [1, 0, 0, 0, 1, 1]], lo, hi, binary)
+    assert np.allclose(D, [[0.0, 3.0], [4 / 7, -1.0 + 4 * 3 / 7]])
+    real = ga.Options(coding="real", crossover="sbx", mutation="polynomial")
+    assert np.allclose(ga_ops.decode([[0.25, 0.5]], lo, hi, real), [[0.25, 1.0]])
+
+
+def _fake_out(F, v_ik, v_tau):
+    col = lambda a: np.asarray(a, float)[:, None]  # noqa: E731
+    return {"objective": col(F), "ik_violation": col(v_ik), "torque_excess": col(v_tau)}
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0], ids=["maximize", "minimize"])
+def test_penalty_fitness_positive_and_ordered(sign):
+    o = ga.Options()
+    # ok, torque over the limit, IK failed, IK failed worse, a larger objective
+    fa = ga_ops.fitness_arrays(_fake_out([2.0, 2.0, 2.0, 2.0, 3.0], [0, 0, 0.1, 0.2, 0], [0, 0.5, 0, 0, 0]), sign, o)
+    f = np.array([v[0] for v in fa["values"]])
+    assert np.all(f > 0)
+    merit = 2.0 if sign > 0 else 1 / 3.0
+    assert f[0] == pytest.approx(merit) and f[1] == pytest.approx(merit / (1 + 10 * 0.5))
+    assert f[3] < f[2] <= o.penalty.floor < f[1]
+    assert (f[4] > f[0]) == (sign > 0)
+    assert fa["feasible"].tolist() == [True, False, False, False, True]
+
+
+def test_feasibility_first_is_lexicographic():
+    o = ga.Options(coding="real", crossover="sbx", mutation="polynomial", selection="tournament",
+                   fitness="feasibility_first")
+    fa = ga_ops.fitness_arrays(_fake_out([1.0, 9.0, 9.0, 0.5], [0, 0.1, 0.01, 0], [0, 0, 0, 0]), 1.0, o)
+    fits = []
+    for v in fa["values"]:
+        fit = ga_ops.FitnessLex()
+        fit.values = v
+        fits.append(fit)
+    assert fits[0] > fits[3] > fits[2] > fits[1]  # feasible by F, then infeasible by least violation
+
+
+# ---- runs ----------------------------------------------------------------------------------------
+def test_same_seed_same_design_bit_for_bit(problems, paper):
+    prof = small(paper, population=30, generations=20)
+    state = random.getstate()
+    a = ga.solve(problems[1], prof, 7)
+    b = ga.solve(problems[1], prof, 7)
+    assert random.getstate() == state  # the caller's global random is given back
+    assert a.design.tobytes() == b.design.tobytes() and a.history == b.history
+    c = ga.solve(problems[1], prof, 8)
+    assert c.found and c.seed == 8 and c.design.tobytes() != a.design.tobytes()
+
+
+def test_no_seed_reports_the_one_drawn(problems, paper):
+    r = ga.solve(problems[2], small(paper, population=10, generations=2), None)
+    assert isinstance(r.seed, int)
+    again = ga.solve(problems[2], small(paper, population=10, generations=2), r.seed)
+    assert again.design.tobytes() == r.design.tobytes()
+
+
+@pytest.mark.parametrize("case", CASES, ids=[f"case{c}" for c in CASES])
+def test_tuned_gap_below_one_percent(problems, tuned, optimum, case):
+    p = problems[case]
+    r = ga.solve(p, small(tuned), 0)
+    assert r.status == "feasible" and not r.interrupted and r.max_violation <= 1e-8
+    g = gap(p, sense_sign(p) * r.objective_value, sense_sign(p) * optimum[case], sense_sign(p) * initial_value(p))
+    assert g < 0.01, (r.objective_value, optimum[case])
+    assert g > -1e-4  # not better than the reference beyond its own accuracy
+    best = sense_sign(p) * np.array([row["best_objective"] for row in r.history])
+    assert np.all(np.diff(best[np.isfinite(best)]) >= 0)  # elites: the best feasible never lost
+
+
+@pytest.mark.parametrize("case", CASES, ids=[f"case{c}" for c in CASES])
+def test_paper_ga_feasible_and_better_than_initial(problems, paper, case):
+    p = problems[case]
+    r = ga.solve(p, small(paper), 0)
+    assert r.status == "feasible" and r.backend == "ga" and r.evaluations == 100 * 301
+    assert sense_sign(p) * (r.objective_value - initial_value(p)) > 0
+    assert r.objective_value == pytest.approx(float(p.evaluate(r.design)["objective"][0]), abs=1e-12)
+    assert np.all(r.design >= p.lower) and np.all(r.design <= p.upper)
+    assert [row["gen"] for row in r.history] == list(range(301))
+    assert all(set(row) == HISTORY_KEYS and row["evals"] == 100 for row in r.history)
+    assert all(0 <= row["n_feasible"] <= 100 for row in r.history)
+    best_ever = max(sense_sign(p) * row["best_objective"] for row in r.history if row["n_feasible"])
+    assert sense_sign(p) * r.objective_value == pytest.approx(best_ever, abs=1e-9)
+
+
+def test_population_evaluated_in_one_batch_per_generation(problems, paper, monkeypatch):
+    sizes = []
+    original = PostureProblem.evaluate_batch
+
+    def counting(self, designs):
+        sizes.append(len(designs))
+        return original(self, designs)
+
+    monkeypatch.setattr(PostureProblem, "evaluate_batch", counting)
+    r = ga.solve(problems[1], small(paper, population=24, generations=9), 0)
+    assert sizes == [24] * 10 and r.evaluations == 240
+
+
+def test_ctrl_c_returns_best_so_far(problems, paper, monkeypatch):
+    calls = []
+    original = PostureProblem.evaluate_batch
+
+    def interrupting(self, designs):
+        calls.append(1)
+        if len(calls) == 6:  # during generation 5
+            raise KeyboardInterrupt
+        return original(self, designs)
+
+    monkeypatch.setattr(PostureProblem, "evaluate_batch", interrupting)
+    r = ga.solve(problems[3], small(paper, population=40, generations=50), 0)
+    assert r.interrupted and r.raw_status == "interrupted"
+    assert "interrupted at generation 5" in r.message
+    assert r.status == "feasible" and r.design is not None and r.evaluations == 5 * 40
+    assert len(r.history) == 5 and r.extra["generations_completed"] == 4
+
+
+def _variant(tmp_path, replace: dict) -> Path:
+    text = (ROOT / "problems/paper-case1.yaml").read_text()
+    text = text.replace("robot: robots/humanoid18.yaml", f"robot: {ROOT / 'problems/robots/humanoid18.yaml'}")
+    for old, new in replace.items():
+        assert old in text
+        text = text.replace(old, new)
+    path = tmp_path / "variant.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("replace, words", [
+    ({"Px: {lower: 0.0,  upper: 0.15, unit: m,   initial: 0.075}":
+      "Px: {lower: -0.60, upper: -0.50, unit: m, initial: -0.55}"}, ["IK", "r_palm", "l_palm"]),
+    ({"force_N: [80, 0, 180]": "force_N: [800, 0, 1800]"}, ["torque limits"]),
+], ids=["palms-out-of-reach", "torques-over-limits"])
+def test_infeasible_problem_ends_infeasible(tmp_path, paper, replace, words):
+    p = load_problem(_variant(tmp_path, replace))
+    r = ga.solve(p, small(paper, population=20, generations=5), 0)
+    assert r.status == "infeasible" and not r.found and r.max_violation > 0
+    assert all(w in r.message for w in words), r.message
+    assert r.design is not None and len(r.history) == 6
+
+
+class _Stream:
+    def __init__(self, tty):
+        self.tty, self.text = tty, ""
+
+    def isatty(self):
+        return self.tty
+
+    def write(self, s):
+        self.text += s
+
+    def flush(self):
+        pass
+
+
+@pytest.mark.parametrize("tty, enabled, shown", [(True, True, True), (False, True, False), (True, False, False)],
+                         ids=["terminal", "pipe", "disabled"])
+def test_progress_only_on_a_terminal(tty, enabled, shown):
+    stream = _Stream(tty)
+    bar = ga_ops.Progress(10, enabled, stream)
+    for gen in (1, 10):
+        bar.update(gen, 57.5, 40)
+    bar.close()
+    assert bool(stream.text) == shown
+    if shown:
+        assert stream.text.startswith("\r") and "gen 10/10" in stream.text and stream.text.endswith("\n")
