@@ -1,0 +1,210 @@
+"""``posture-opt statics PROBLEM [--pose Px=..,Pz=..,Ry=..] [--weight N] [--push N] [--cone pyramid|soc] [--json]``.
+
+At one posture (the problem's initial design, or --pose): the moment imbalance of the problem's
+fixed contact forces; whether any wrenches within the friction cones and the feet balance the
+robot under the push (torque limits aside); the distributed contact wrenches and joint torques
+that hold it with the least loaded joint (or least sum of squared ratios); and the largest push
+within torque limits, friction and balance, with what each constraint family costs.
+
+Conventions (posture_opt/statics/contacts.py): wrenches act on the robot, world frame, at the
+contact points; the push is the robot's force on the object along --direction (default +x),
+the object's reaction on the palms being opposite. Defaults: --weight is the problem's weight
+if it declares one, else the vertical load its fixed forces carry (360 N in the paper's files);
+--push is the push of the problem's fixed palm forces (160 N). Exit 0 with the statuses printed
+(an infeasible push is an answer); 2 for bad input or an unreachable pose.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+
+from ..errors import InputError
+from ..problem import load_problem
+from ..statics import (FAMILIES, Statics, check_wrenches, fixed_force_imbalance, largest_push, posture_at_design,
+                       push_of, resolve_weight, statics_spec)
+from ..summary import design_dict, pose_dict, unreachable_limbs
+from .common import format_table, parse_pose_arg, print_json
+
+
+def register(sub) -> None:
+    p = sub.add_parser("statics", help="contact forces from equilibrium, and the largest push, at a body pose")
+    p.add_argument("problem", help="problem YAML file")
+    p.add_argument("--pose", help="design values, e.g. Px=0.1,Pz=0.7,Ry=-5 (m, deg); default: the initial pose")
+    p.add_argument("--weight", type=float, help="body weight mg [N] at the COG (default: see above)")
+    p.add_argument("--push", type=float, help="push on the object [N] (default: that of the fixed palm forces)")
+    p.add_argument("--direction", default="1,0,0", help="direction the robot pushes, world X,Y,Z (default 1,0,0)")
+    p.add_argument("--cone", choices=["pyramid", "soc"], default="pyramid",
+                   help="friction cones: inscribed 4-face pyramid (LP) or second-order cone")
+    p.add_argument("--objective", choices=["max_ratio", "sum_squares"], default="max_ratio",
+                   help="distribution objective: least max torque ratio, or least sum of squared ratios")
+    p.add_argument("--mu-sole", type=float, help="friction coefficient of the soles (default: file, else 0.6)")
+    p.add_argument("--mu-palm", type=float, help="friction coefficient of the palms (default: file, else 0.5)")
+    p.add_argument("--foot", help="sole support rectangle LENGTH,WIDTH [m] (default: the robot file's)")
+    p.add_argument("--no-torsion", action="store_true", help="do not bound the soles' torsion moment")
+    p.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    p.set_defaults(func=run)
+
+
+def _vector(text: str, key: str, n: int) -> list[float]:
+    try:
+        values = [float(s) for s in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != n or not all(math.isfinite(v) for v in values):
+        raise InputError("command line", key, f"{n} comma-separated numbers", repr(text))
+    return values
+
+
+def default_weight(problem, weight_N) -> tuple[float, str]:
+    """(weight, source): given, declared by the problem, or carried by the fixed forces."""
+    if weight_N is not None or getattr(problem, "weight_N", None) is not None:
+        return resolve_weight(problem, weight_N), "given" if weight_N is not None else "problem file"
+    total = problem.wrenches[:3].sum(axis=1)
+    if total[2] > 0 and np.all(np.abs(total[:2]) <= 1e-9 * total[2]):
+        return float(total[2]), "carried by the fixed contact forces"
+    raise InputError(str(problem.path), "weight", "a body weight: --weight N (the problem declares none, and "
+                     "its fixed forces carry no vertical load)", f"net fixed force {total.tolist()} N")
+
+
+def analyse(problem, design, weight_N, push_N, spec, objective="max_ratio") -> dict:
+    """Everything the command prints, as numbers (None where a status is not optimal)."""
+    data = posture_at_design(problem, design)
+    statics = Statics(spec, problem.robot.n_joints)
+    imb = fixed_force_imbalance(problem, data, weight_N)
+    out = {"data": data, "imbalance": imb,
+           "balance_only": statics.distribute(data, weight_N, push_N, "feasibility", drop=("torque_limits",)),
+           "distribution": statics.distribute(data, weight_N, push_N, objective),
+           "largest_push": largest_push(statics, data, weight_N),
+           "largest_push_relaxed": {f: largest_push(statics, data, weight_N, drop=(f,), diagnose=False)
+                                    for f in FAMILIES}}
+    d = out["distribution"]
+    out["check"] = check_wrenches(spec, data, d.W_world, weight_N, push_N) if d.ok else None
+    return out
+
+
+def run(args) -> int:
+    problem = load_problem(args.problem)
+    design = parse_pose_arg(problem, args.pose) if args.pose else problem.initial_design
+    weight, weight_source = default_weight(problem, args.weight)
+    mu = {k: v for k, v in (("sole", args.mu_sole), ("palm", args.mu_palm)) if v is not None}
+    support = {"sole": _vector(args.foot, "--foot", 2)} if args.foot else None
+    spec = statics_spec(problem, args.cone, _vector(args.direction, "--direction", 3), mu, support,
+                        torsion=not args.no_torsion)
+    push = args.push if args.push is not None else push_of(spec, problem.wrenches)
+    if not math.isfinite(push) or push < 0:
+        raise InputError("command line", "--push", "a push >= 0 in N", repr(push))
+    ev = problem.evaluate(design)
+    bad = unreachable_limbs(problem, ev)
+    if bad:
+        for u in bad:
+            print(f"error: {args.problem}: pose {design_dict(problem, design)} is not reachable: {u['limb']} "
+                  f"({u['contact']}): {u['reason']}", file=sys.stderr)
+        return 2
+    res = analyse(problem, design, weight, push, spec, args.objective)
+    doc = to_json(problem, spec, design, weight, weight_source, push, res)
+    if args.json:
+        print_json(doc)
+    else:
+        print(render_text(doc))
+    return 0
+
+
+def _result_json(spec, r, joints=None) -> dict:
+    out = {"status": r.status, "raw_status": r.raw_status, "solver": r.solver, "objective": r.objective,
+           "value": r.value, "push_N": r.push_N, "solve_time_s": r.solve_time_s}
+    if r.relaxations:
+        out["relaxations"] = dict(r.relaxations)
+        out["feasible_when_relaxed"] = r.binding
+    if r.ok and joints is not None:
+        out["contacts"] = []
+        for k, c in enumerate(spec.contacts):
+            w = r.W_world[:, k]
+            item = {"name": c.name, "force_N": w[:3].tolist(), "moment_Nm": w[3:].tolist()}
+            out["contacts"].append(item)
+        out["joints"] = [{"number": j.number, "name": j.name, "torque_Nm": float(r.tau_Nm[j.index]),
+                          "torque_max_Nm": j.torque_max_Nm, "ratio": float(r.ratio[j.index])} for j in joints]
+    return out
+
+
+def to_json(problem, spec, design, weight, weight_source, push, res) -> dict:
+    data, imb = res["data"], res["imbalance"]
+    tau_fixed = np.array(problem.evaluate(design)["tau_Nm"])
+    dist = _result_json(spec, res["distribution"], problem.robot.joints)
+    if res["distribution"].ok:
+        for j, item in zip(problem.robot.joints, dist["joints"]):
+            item["fixed_force_torque_Nm"] = float(tau_fixed[j.index])
+        for k, (c, item) in enumerate(zip(spec.contacts, dist["contacts"])):
+            f, m = data.R_world_c[k].T @ np.array(item["force_N"]), data.R_world_c[k].T @ np.array(item["moment_Nm"])
+            item["normal_force_N"] = float(f[2])
+            item["friction_use"] = float(np.hypot(f[0], f[1]) / (c.mu * f[2])) if c.mu * f[2] > 1e-9 else None
+            if c.surface:
+                item["cop_local_m"] = [float(-m[1] / f[2]), float(m[0] / f[2])] if f[2] > 1e-9 else None
+        dist["check"] = res["check"]
+    return {
+        "problem": problem.name,
+        "pose": pose_dict(data.pose),
+        "design": design_dict(problem, design),
+        "weight_N": weight, "weight_source": weight_source,
+        "push_N": push, "push_direction": spec.push_direction.tolist(), "cone": spec.cone,
+        "contacts": [{"name": c.name, "kind": c.kind, "mu": c.mu,
+                      "support_m": [2 * c.half_length_m, 2 * c.half_width_m] if c.surface else None}
+                     for c in spec.contacts],
+        "fixed_forces": {"net_force_N": imb["net_force_N"].tolist(), "net_moment_about_cog_Nm": imb["net_moment_Nm"].tolist(),
+                         "tipping_backward_Nm": imb["tipping_backward_Nm"]},
+        "balance_without_torque_limits": _result_json(spec, res["balance_only"]),
+        "distribution": dist,
+        "largest_push": _result_json(spec, res["largest_push"], problem.robot.joints),
+        "largest_push_with_relaxed": {f: {"status": r.status, "push_N": r.value}
+                                      for f, r in res["largest_push_relaxed"].items()},
+    }
+
+
+def _fmt(v, spec=".4g"):
+    return "-" if v is None else format(v, spec)
+
+
+def _status_line(r: dict) -> str:
+    text = r["status"] + ("" if r["status"] == r["raw_status"] else f" (solver: {r['raw_status']})")
+    if "relaxations" in r:
+        ok = r["feasible_when_relaxed"]
+        text += "; solvable with " + (" or ".join(ok) + " relaxed" if ok else "no single or paired family relaxed")
+    return text
+
+
+def render_text(doc: dict) -> str:
+    pose = ", ".join(f"{k}={v:.6g}" for k, v in doc["pose"].items())
+    d = doc["push_direction"]
+    mus = ", ".join(f"{c['name']} {c['mu']:g}" for c in doc["contacts"])
+    L = [f"problem {doc['problem']}: body pose {pose}",
+         f"weight {doc['weight_N']:g} N ({doc['weight_source']}); push {doc['push_N']:g} N along "
+         f"({d[0]:g}, {d[1]:g}, {d[2]:g}); cones {doc['cone']}; mu {mus}", ""]
+    ff = doc["fixed_forces"]
+    L.append("fixed contact forces + weight: net force (" + ", ".join(f"{v:.4g}" for v in ff["net_force_N"])
+             + ") N, net moment about the COG (" + ", ".join(f"{v:.4g}" for v in ff["net_moment_about_cog_Nm"])
+             + f") Nm: tips the robot {'backward' if ff['tipping_backward_Nm'] >= 0 else 'forward'} by "
+             f"{abs(ff['tipping_backward_Nm']):.2f} Nm")
+    L.append(f"balance under {doc['push_N']:g} N (friction, feet, no torque limits): "
+             + _status_line(doc["balance_without_torque_limits"]))
+    dist = doc["distribution"]
+    L += ["", f"distributed wrenches ({dist['objective']}) under {doc['push_N']:g} N: " + _status_line(dist)]
+    if dist["status"] == "optimal":
+        rows = [[c["name"], *(f"{v:.2f}" for v in c["force_N"]), *(f"{v:.2f}" for v in c["moment_Nm"]),
+                 _fmt(c["friction_use"], ".2f"),
+                 "-" if c.get("cop_local_m") is None else ", ".join(f"{v:.3f}" for v in c["cop_local_m"])]
+                for c in dist["contacts"]]
+        L.append(format_table(["contact", "fx", "fy", "fz [N]", "mx", "my", "mz [Nm]", "friction use", "CoP [m]"], rows,
+                              "lrrrrrrrl"))
+        rows = [[j["number"], j["name"], f"{j['torque_Nm']:.3f}", f"{j['fixed_force_torque_Nm']:.3f}",
+                 f"{j['torque_max_Nm']:.1f}", f"{100 * j['ratio']:.2f}"] for j in dist["joints"]]
+        L += ["", format_table(["no.", "joint", "torque [Nm]", "fixed-force [Nm]", "max [Nm]", "ratio [%]"], rows,
+                               "rlrrrr"),
+              f"largest torque ratio {100 * max(j['ratio'] for j in dist['joints']):.2f} %"]
+    lp = doc["largest_push"]
+    L += ["", f"largest push: {_fmt(lp['value'], '.2f')} N ({_status_line(lp)})"]
+    L.append("  with one family relaxed: " + ", ".join(
+        f"{f} {_fmt(r['push_N'], '.2f') if r['status'] == 'optimal' else r['status']}"
+        for f, r in doc["largest_push_with_relaxed"].items()))
+    return "\n".join(L)

@@ -1,0 +1,211 @@
+"""Contact models and the kinematic data of one posture, for the whole-body statics.
+
+Conventions (every quantity in the world frame {I} unless its name says otherwise):
+
+- A contact wrench ``w_c = (f_c, m_c)`` [N, Nm] is what the environment (ground, object) applies
+  TO the robot, at the contact point ``p_c`` (the origin of the contact frame), exactly as the
+  problem file's fixed ``force_N`` / ``moment_Nm``. ``W`` is (6, n_contacts), robot-contact order.
+- Contact frame rotation ``R_world_c`` comes from ``problem.f('fk')`` at the posture. Its +z axis
+  is the contact normal ``n_c``: the direction in which the environment may push on the robot.
+  Soles: flat frames, n = +z (the ground pushes up). Palms: the frame is pitched -90 deg, its z
+  axis points back along the hand, n = -x (the object pushes the palm backwards).
+  Local components ``f_c^local = R_world_c^T f_c`` (and the same for m) are in that frame.
+- The push ``P`` [N] is the force the robot exerts on the object along the declared unit
+  direction ``d`` (default +x, forward); by reaction the object applies ``-P d`` (plus any
+  friction across ``d``) to the palms: ``P = -d . sum_{pushing contacts} f_c``. The pushing
+  contacts are those of kind ``palm``.
+- The weight ``mg`` [N] acts at the COG, the body-frame origin ``pose[:3]``, along -z.
+- Surface contacts (those with a support rectangle: the soles) carry a moment; the rectangle is
+  centred on the contact point, its length along the frame's x, its width along y. Contacts
+  without one (the palms) are point contacts: m_c = 0.
+
+Whole-body static equilibrium (the 6 floating-base rows; limbs are massless, MODEL.md)::
+
+    sum_c f_c + (0, 0, -mg) = 0
+    sum_c (m_c + (p_c - p_cog) x f_c) = 0          (moments about the COG)
+
+and the joint rows give the torques ``tau = sum_c J_c^T w_c = JT @ vec(W)``, JT = [J_1^T ...
+J_n^T] (n_joints x 6 n_contacts), J_c from ``problem.f('jacobians')``: the same mapping as
+``problem.f('torque_map')`` and the fixed-force ``problem.f('torques')``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+CONES = ("pyramid", "soc")
+DEFAULT_MU = {"sole": 0.6, "palm": 0.5}  # used when the problem file gives no friction_coefficient
+TORSION_RADIUS_FACTOR = 2.0 / 3.0  # pure-torsion capacity of a uniformly pressed disc: (2/3) mu a f_n
+
+
+@dataclass(frozen=True)
+class ContactModel:
+    """One contact's friction and support: mu >= 0; half sizes [m] of its rectangle, or None."""
+
+    name: str
+    kind: str
+    mu: float
+    half_length_m: float | None  # along the contact frame's x
+    half_width_m: float | None  # along y
+    pushes: bool  # the object acts here (the push is measured over these contacts)
+    chain: tuple[int, ...]  # joint indices from the base to this contact: the columns J_c may fill
+
+    @property
+    def surface(self) -> bool:
+        return self.half_length_m is not None
+
+    @property
+    def torsion_radius_m(self) -> float:
+        """|m_z| <= mu * r * f_n, r = (2/3) min(half sizes): the disc inscribed in the rectangle."""
+        return TORSION_RADIUS_FACTOR * min(self.half_length_m, self.half_width_m)
+
+
+@dataclass(frozen=True)
+class StaticsSpec:
+    """The contact set of one statics program: fixed per robot/contact set, shared by postures."""
+
+    contacts: tuple[ContactModel, ...]
+    push_direction: np.ndarray  # (3,) unit, world: the direction the robot pushes the object
+    cone: str  # "pyramid" (inscribed 4-face, |f_t,i| <= mu/sqrt2 f_n) | "soc" (||f_t|| <= mu f_n)
+    torsion: bool  # bound the surface contacts' torsion |m_z|
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.contacts)
+
+
+def statics_spec(problem, cone: str = "pyramid", push_direction=(1.0, 0.0, 0.0), mu: dict | None = None,
+                 support: dict | None = None, torsion: bool = True) -> StaticsSpec:
+    """The contact models of ``problem``. Friction: ``mu`` {contact name or kind: value} if given,
+    else the problem file's ``friction_coefficient``, else DEFAULT_MU. Support rectangles:
+    ``support`` {name or kind: (length_m, width_m)} if given, else the robot file's; none: a
+    point contact. Bad values raise InputError: negative mu, non-positive size, zero-length
+    direction, unknown cone."""
+    if cone not in CONES:
+        raise InputError("command line", "cone", f"one of {list(CONES)}", repr(cone))
+    d = np.asarray(push_direction, float).ravel()
+    if d.shape != (3,) or not np.all(np.isfinite(d)) or np.linalg.norm(d) < 1e-12:
+        raise InputError("command line", "push direction", "a finite 3-vector of non-zero length",
+                         str(d.tolist()))
+    mu, support = dict(mu or {}), dict(support or {})
+    known = {c.name for c in problem.robot.contacts} | {c.kind for c in problem.robot.contacts}
+    for key in list(mu) + list(support):
+        if key not in known:
+            raise InputError("command line", str(key), f"a contact name or kind of the robot: {sorted(known)}",
+                             repr(key))
+    models = []
+    for rc, target in zip(problem.robot.contacts, problem.contacts):
+        m = mu.get(rc.name, mu.get(rc.kind))
+        if m is None:
+            m = target.friction_coefficient if target.friction_coefficient is not None else DEFAULT_MU.get(rc.kind)
+        if m is None or not math.isfinite(float(m)) or float(m) < 0:
+            raise InputError("command line", f"friction coefficient of {rc.name}", "a number >= 0", repr(m))
+        size = support.get(rc.name, support.get(rc.kind))
+        if size is None and rc.support_length_m is not None:
+            size = (rc.support_length_m, rc.support_width_m)
+        if size is not None:
+            size = tuple(float(s) for s in size)
+            if len(size) != 2 or not all(math.isfinite(s) and s > 0 for s in size):
+                raise InputError("command line", f"support rectangle of {rc.name}",
+                                 "a positive length and width in m", str(size))
+        models.append(ContactModel(rc.name, rc.kind, float(m), size[0] / 2 if size else None,
+                                   size[1] / 2 if size else None, rc.kind == "palm", tuple(rc.chain)))
+    if not any(c.pushes for c in models):
+        raise InputError(str(problem.path), "contacts", "at least one palm contact (where the object acts)",
+                         "none")
+    return StaticsSpec(tuple(models), d / np.linalg.norm(d), cone, bool(torsion))
+
+
+def resolve_weight(problem, weight_N=None) -> float:
+    """The body weight mg [N]: the given value, else the problem's own (``weight_N`` attribute,
+    when the problem schema declares one); missing or non-positive is an InputError."""
+    w = weight_N if weight_N is not None else getattr(problem, "weight_N", None)
+    if w is None:
+        raise InputError(str(problem.path), "weight_N", "a body weight in N (--weight)", "nothing")
+    if not math.isfinite(float(w)) or float(w) <= 0:
+        raise InputError("command line", "weight", "a positive weight in N", repr(w))
+    return float(w)
+
+
+@dataclass(frozen=True)
+class PostureData:
+    """Kinematics of one posture (numbers): the inputs of the statics programs.
+
+    pose (6,) m/rad; q (n_joints,) rad; p_cog_m (3,); R_world_c (n_c, 3, 3); p_world_c (n_c, 3) m;
+    J_c (n_c, 6, n_joints) rows [linear; angular] at the contact point, world;
+    tau_max_Nm (n_joints,); ik_ok: the IK reached every contact target (False: q is the IK's
+    best effort and the contact frames are not where the problem puts them).
+    """
+
+    pose: np.ndarray
+    q: np.ndarray
+    p_cog_m: np.ndarray
+    R_world_c: np.ndarray
+    p_world_c: np.ndarray
+    J_c: np.ndarray
+    tau_max_Nm: np.ndarray
+    ik_ok: bool
+
+    @property
+    def JT(self) -> np.ndarray:
+        """(n_joints, 6 n_c) = [J_1^T ... J_n^T]: tau = JT @ W.T.ravel() (W columns stacked)."""
+        return np.hstack([J.T for J in self.J_c])
+
+    @property
+    def grasp(self) -> np.ndarray:
+        """(6, 6 n_c): G @ W.T.ravel() = [sum f; sum (m + (p_c - p_cog) x f)] (about the COG)."""
+        blocks = []
+        for p in self.p_world_c:
+            G = np.eye(6)
+            G[3:, :3] = skew(p - self.p_cog_m)
+            blocks.append(G)
+        return np.hstack(blocks)
+
+
+def posture_data(problem, pose, q, ik_ok: bool = True) -> PostureData:
+    """Evaluate ``fk`` and ``jacobians`` of the problem at (pose, q)."""
+    pose = np.asarray(pose, float).ravel()
+    q = np.asarray(q, float).ravel()
+    T = problem.f("fk")(pose, q)
+    J = problem.f("jacobians")(pose, q)
+    T = [np.array(t) for t in (T if isinstance(T, (tuple, list)) else [T])]
+    J = [np.array(j) for j in (J if isinstance(J, (tuple, list)) else [J])]
+    return PostureData(pose, q, pose[:3].copy(), np.array([t[:3, :3] for t in T]), np.array([t[:3, 3] for t in T]),
+                       np.array(J), problem.torque_max_Nm.astype(float), bool(ik_ok))
+
+
+def posture_at_design(problem, design) -> PostureData:
+    """The posture of a design vector, joints from the problem's IK."""
+    ev = problem.evaluate(design)
+    return posture_data(problem, ev["pose"], ev["q"], ik_ok=float(ev["ik_violation"][0]) <= 0.0)
+
+
+def skew(v) -> np.ndarray:
+    """[v]x with skew(a) @ b = a x b."""
+    x, y, z = np.asarray(v, float)
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def torques_of(data: PostureData, W) -> np.ndarray:
+    """Joint torques [Nm] (n_joints,) of world wrenches W (6, n_c): tau = sum_c J_c^T w_c."""
+    return data.JT @ np.asarray(W, float).T.ravel()
+
+
+def net_wrench(data: PostureData, W, weight_N: float) -> tuple[np.ndarray, np.ndarray]:
+    """Residual of the whole-body equilibrium: (net force [N], net moment about the COG [Nm]),
+    contact wrenches W (6, n_c) plus the weight; both zero when the robot is balanced. A net
+    moment with negative y component tips the robot backward (top towards -x)."""
+    r = data.grasp @ np.asarray(W, float).T.ravel()
+    return r[:3] + np.array([0.0, 0.0, -weight_N]), r[3:]
+
+
+def push_of(spec: StaticsSpec, W) -> float:
+    """P = -d . sum over pushing contacts of f_c [N]: the robot's push on the object along d."""
+    W = np.asarray(W, float)
+    f = sum(W[:3, k] for k, c in enumerate(spec.contacts) if c.pushes)
+    return float(-spec.push_direction @ f)

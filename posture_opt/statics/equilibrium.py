@@ -1,0 +1,320 @@
+"""Contact-force distribution at a posture: one parametrized cvxpy program per contact set.
+
+Variables: per contact c, its wrench in its own frame, ``x_c = (f_c^local, m_c^local)`` (point
+contacts: f only), world wrench ``w_c = blockdiag(R_c, R_c) x_c`` (contacts.py for the frames).
+With E the block-diagonal map x -> vec(W), G the grasp matrix about the COG and JT the stacked
+Jacobian transposes, the program at a posture is::
+
+    minimize    max_i |tau_i| / tau_max_i           (objective "max_ratio"), or
+                sum_i (tau_i / tau_max_i)^2          ("sum_squares"), or 0 ("feasibility"),
+                or maximize P = c^T x                ("max_push", P free)
+    subject to  (G E x)[:3]  = (0, 0, mg)            force balance
+                (G E x)[3:]  = 0                     moment balance about the COG     [balance]
+                c^T x        = P                     the push (c = -d^T sum_palms R_c [I 0])
+                f_n = f_z^local >= 0                 unilateral, every contact
+                |f_x|, |f_y| <= mu/sqrt(2) f_n       inscribed pyramid, or
+                ||(f_x, f_y)|| <= mu f_n             second-order cone               [friction]
+                |m_x| <= (w/2) f_n, |m_y| <= (l/2) f_n   centre of pressure in the rectangle,
+                |m_z| <= mu (2/3) min(l, w)/2 f_n    torsion (optional)              [cop]
+                |tau_i| / tau_max_i <= 1,  tau = JT E x                              [torque_limits]
+
+Parameters (set per posture, DPP, so cvxpy canonicalizes once), per contact c and only
+its non-zero blocks: R_c (the force rows of G E), M_c = [skew(p_c - p_cog) R_c, R_c] (moment
+rows: the lever arm), B_c = diag(1/tau_max) J_c[:, chain_c]^T blockdiag(R_c, R_c) (the J^T
+block over the joints of c's own chain), c_c = -d^T R_c (pushing contacts); and mg, P; all
+packed into one parameter vector theta (one value assignment per posture). The cone rows are
+constants in the local frames. The bracketed families can be dropped one at a time: an infeasible posture is
+re-solved with each family relaxed, then pairs, to say which constraint family binds.
+
+Statuses: cvxpy's ``optimal`` -> "optimal"; ``infeasible`` -> "infeasible"; ``unbounded`` ->
+"unbounded"; anything else (``optimal_inaccurate``, ``infeasible_inaccurate``,
+``user_limit``, a solver error, ...) -> "failed", after trying the next solver in the list. Only
+an "optimal" result carries numbers; the raw status is kept beside it.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import cvxpy as cp
+import numpy as np
+
+from .contacts import PostureData, StaticsSpec, net_wrench, push_of, skew, torques_of
+
+FAMILIES = ("torque_limits", "friction", "cop", "balance")
+OBJECTIVES = ("max_ratio", "sum_squares", "feasibility", "max_push")
+DEFAULT_SOLVERS = ("CLARABEL", "SCS")  # SCS only when Clarabel fails; tight tolerances for it
+DEFAULT_SOLVER_OPTS = {"SCS": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000}}
+_STATUS = {"optimal": "optimal", "infeasible": "infeasible", "unbounded": "unbounded"}
+
+
+@dataclass
+class StaticsResult:
+    """One solve. Numbers (W_world, tau_Nm, value, push_N) only when status == "optimal".
+
+    W_world (6, n_contacts): wrenches on the robot, world frame, at the contact points;
+    value: the objective (max ratio [-], sum of squared ratios [-], or the push [N]);
+    relaxations: for a non-optimal answer, {family or "a+b": status with it relaxed}.
+    """
+
+    status: str
+    raw_status: str
+    solver: str
+    objective: str
+    weight_N: float
+    push_N: float | None
+    value: float | None = None
+    W_world: np.ndarray | None = None
+    tau_Nm: np.ndarray | None = None
+    ratio: np.ndarray | None = None
+    solve_time_s: float = 0.0
+    relaxations: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "optimal"
+
+    @property
+    def binding(self) -> list[str]:
+        """Families (or pairs "a+b") whose relaxation alone makes the program solvable."""
+        return [k for k, v in self.relaxations.items() if v == "optimal"]
+
+
+class ContactProgram:
+    """The cvxpy problem for one spec, objective and set of dropped families (built once)."""
+
+    def __init__(self, spec: StaticsSpec, n_joints: int, objective: str, drop=frozenset()):
+        if objective not in OBJECTIVES:
+            raise ValueError(f"objective one of {OBJECTIVES}, found {objective!r}")
+        unknown = set(drop) - set(FAMILIES)
+        if unknown:
+            raise ValueError(f"families among {FAMILIES}, found {sorted(unknown)}")
+        self.spec, self.objective, self.drop = spec, objective, frozenset(drop)
+        self.slices, k = [], 0  # slice of each contact in x: 3 (point) or 6 (surface)
+        for c in spec.contacts:
+            n = 6 if c.surface else 3
+            self.slices.append(slice(k, k + n))
+            k += n
+        self.n_x = k
+        x = self.x = cp.Variable(k, name="x_local")
+        # per-contact parameter blocks (only the non-zero ones: a contact loads its own chain),
+        # all packed into ONE parameter vector theta: cvxpy validates a parameter's value on every
+        # assignment, and one assignment per posture is the cheapest.
+        self._layout, n_theta = {}, 0
+
+        def block(key, shape):
+            nonlocal n_theta
+            self._layout[key] = (n_theta, shape)
+            n_theta += int(np.prod(shape))
+
+        for i, (c, sl) in enumerate(zip(spec.contacts, self.slices)):
+            block(("R", i), (3, 3))
+            block(("M", i), (3, sl.stop - sl.start))
+            block(("B", i), (len(c.chain), sl.stop - sl.start))
+            if c.pushes:
+                block(("c", i), (3,))
+        block("weight", ())
+        block("push", ())
+        self.theta = cp.Parameter(n_theta, name="theta")
+
+        def par(key):
+            a, shape = self._layout[key]
+            n = int(np.prod(shape))
+            return self.theta[a] if shape == () else cp.reshape(self.theta[a:a + n], shape, order="C")
+
+        self.R = [par(("R", i)) for i in range(len(spec.contacts))]
+        self.M = [par(("M", i)) for i in range(len(spec.contacts))]
+        self.B = [par(("B", i)) for i in range(len(spec.contacts))]
+        self.c = {i: par(("c", i)) for i, c in enumerate(spec.contacts) if c.pushes}
+        self.weight, self.push = par("weight"), par("push")
+        xs = [x[sl] for sl in self.slices]
+        force = sum(R @ xc[:3] for R, xc in zip(self.R, xs))
+        moment = sum(M @ xc for M, xc in zip(self.M, xs))
+        ratio = 0
+        for c, B, xc in zip(spec.contacts, self.B, xs):
+            S = np.zeros((n_joints, len(c.chain)))
+            S[list(c.chain), range(len(c.chain))] = 1.0
+            ratio = ratio + S @ (B @ xc)
+        push = sum(self.c[i] @ xs[i][:3] for i in self.c)
+        self.ratio, self.push_expr = ratio, push  # tau_i / tau_max_i and P, as expressions of x
+
+        s = [sl.start for sl in self.slices]
+        iz = np.array([a + 2 for a in s])
+        cons = [force == self.weight * np.array([0.0, 0.0, 1.0]), x[iz] >= 0]
+        if "balance" not in self.drop:
+            cons.append(moment == 0)
+        if "friction" not in self.drop:
+            mu = np.array([c.mu for c in spec.contacts])
+            if spec.cone == "pyramid":
+                it = np.array([[a, a + 1] for a in s]).ravel()
+                cons.append(cp.abs(x[it]) <= cp.multiply(np.repeat(mu / np.sqrt(2.0), 2), x[np.repeat(iz, 2)]))
+            else:
+                for a, m in zip(s, mu):
+                    cons.append(cp.norm(x[a:a + 2], 2) <= m * x[a + 2])
+        surf = [(a, c) for a, c in zip(s, spec.contacts) if c.surface]
+        if surf and "cop" not in self.drop:
+            izs = np.array([a + 2 for a, _ in surf])
+            # cp.multiply: a numpy array times an expression with ``*`` would be a matrix product
+            def bound(offset, coeff):
+                return cp.abs(x[np.array([a + offset for a, _ in surf])]) <= cp.multiply(
+                    np.array([coeff(c) for _, c in surf]), x[izs])
+
+            cons.append(bound(3, lambda c: c.half_width_m))  # |m_x| <= (w/2) f_n
+            cons.append(bound(4, lambda c: c.half_length_m))  # |m_y| <= (l/2) f_n
+            if spec.torsion:
+                cons.append(bound(5, lambda c: c.mu * c.torsion_radius_m))
+        limits = "torque_limits" not in self.drop
+        if objective == "max_ratio":
+            t = cp.Variable(name="max_ratio")
+            cons.append(cp.abs(ratio) <= t)
+            if limits:
+                cons.append(t <= 1)
+            obj = cp.Minimize(t)
+        else:
+            if limits:
+                cons.append(cp.abs(ratio) <= 1)
+            obj = {"sum_squares": lambda: cp.Minimize(cp.sum_squares(ratio)),
+                   "feasibility": lambda: cp.Minimize(0),
+                   "max_push": lambda: cp.Maximize(push)}[objective]()
+        if objective != "max_push":
+            cons.append(push == self.push)
+        self.problem = cp.Problem(obj, cons)
+        if not self.problem.is_dpp():
+            raise RuntimeError("the statics program must be DPP (parameters enter affinely)")
+
+    def local_to_world(self, data: PostureData) -> np.ndarray:
+        """E (6 n_c, n_x): vec(W) = E x, the world wrenches of the local variables."""
+        E = np.zeros((6 * len(self.slices), self.n_x))
+        for k, sl in enumerate(self.slices):
+            R = data.R_world_c[k]
+            E[6 * k:6 * k + 3, sl.start:sl.start + 3] = R
+            if sl.stop - sl.start == 6:
+                E[6 * k + 3:6 * k + 6, sl.start + 3:sl.stop] = R
+        return E
+
+    def set_posture(self, data: PostureData, weight_N: float, push_N: float | None) -> np.ndarray:
+        """Load the parameters of a posture (one assignment of theta); returns E."""
+        theta = np.empty(self.theta.shape)
+
+        def put(key, value):
+            a, shape = self._layout[key]
+            theta[a:a + int(np.prod(shape))] = np.ravel(value)
+
+        for k, (c, sl) in enumerate(zip(self.spec.contacts, self.slices)):
+            R = data.R_world_c[k]
+            E_c = np.zeros((6, sl.stop - sl.start))
+            E_c[:3, :3] = R
+            if c.surface:
+                E_c[3:, 3:] = R
+            put(("R", k), R)
+            put(("M", k), np.hstack([skew(data.p_world_c[k] - data.p_cog_m), np.eye(3)]) @ E_c)
+            chain = list(c.chain)
+            put(("B", k), (data.J_c[k][:, chain].T @ E_c) / data.tau_max_Nm[chain, None])
+            if k in self.c:
+                put(("c", k), -self.spec.push_direction @ R)
+        put("weight", float(weight_N))
+        put("push", float(push_N if push_N is not None else 0.0))
+        self.theta.value = theta
+        return self.local_to_world(data)
+
+
+class Statics:
+    """The statics programs of one contact set, built lazily and cached; re-solved per posture."""
+
+    def __init__(self, spec: StaticsSpec, n_joints: int, solvers=DEFAULT_SOLVERS, solver_opts: dict | None = None):
+        self.spec, self.n_joints = spec, n_joints
+        self.solvers = tuple(solvers)
+        self.solver_opts = dict(DEFAULT_SOLVER_OPTS if solver_opts is None else solver_opts)
+        self._programs: dict = {}
+
+    def program(self, objective: str, drop=()) -> ContactProgram:
+        key = (objective, frozenset(drop))
+        if key not in self._programs:
+            self._programs[key] = ContactProgram(self.spec, self.n_joints, objective, frozenset(drop))
+        return self._programs[key]
+
+    def solve(self, data: PostureData, weight_N: float, push_N: float | None, objective: str,
+              drop=(), diagnose: bool = False) -> StaticsResult:
+        """Solve one program at a posture; push_N is ignored by "max_push" (it is the answer)."""
+        prog = self.program(objective, drop)
+        E = prog.set_posture(data, weight_N, push_N)
+        t0 = time.perf_counter()
+        raw, used = "not solved", ""
+        for solver in self.solvers:
+            used = solver
+            try:
+                with warnings.catch_warnings():  # "may be inaccurate": the status says so
+                    warnings.simplefilter("ignore")
+                    prog.problem.solve(solver=solver, **self.solver_opts.get(solver, {}))
+                raw = str(prog.problem.status)
+            except cp.error.SolverError as exc:
+                raw = f"solver_error: {exc}".splitlines()[0]
+            if raw in _STATUS:
+                break
+        dt = time.perf_counter() - t0
+        status = _STATUS.get(raw, "failed")
+        res = StaticsResult(status, raw, used, objective, float(weight_N),
+                            None if objective == "max_push" else float(push_N), solve_time_s=dt)
+        if status == "optimal":
+            W = (E @ prog.x.value).reshape(-1, 6).T
+            res.W_world = W
+            res.tau_Nm = torques_of(data, W)
+            res.ratio = np.abs(res.tau_Nm) / data.tau_max_Nm
+            res.push_N = push_of(self.spec, W)
+            res.value = {"max_ratio": float(np.max(res.ratio)), "sum_squares": float(np.sum(res.ratio ** 2)),
+                         "feasibility": 0.0, "max_push": res.push_N}[objective]
+        elif diagnose:
+            res.relaxations = self.diagnose(data, weight_N, push_N, objective, drop)
+        return res
+
+    def diagnose(self, data, weight_N, push_N, objective, drop=()) -> dict:
+        """Status with each remaining family relaxed in turn; pairs only if no single one helps."""
+        obj = "max_push" if objective == "max_push" else "feasibility"
+        free = [f for f in FAMILIES if f not in drop]
+        out = {}
+        for f in free:
+            out[f] = self.solve(data, weight_N, push_N, obj, tuple(drop) + (f,)).status
+        if "optimal" not in out.values():
+            for a, b in itertools.combinations(free, 2):
+                out[f"{a}+{b}"] = self.solve(data, weight_N, push_N, obj, tuple(drop) + (a, b)).status
+        return out
+
+    def distribute(self, data, weight_N, push_N, objective="max_ratio", drop=(), diagnose=True) -> StaticsResult:
+        """Contact wrenches holding the posture under the weight and the push, least loading the joints."""
+        if objective not in ("max_ratio", "sum_squares", "feasibility"):
+            raise ValueError(f"a distribution objective, found {objective!r}")
+        return self.solve(data, weight_N, push_N, objective, drop, diagnose)
+
+
+def check_wrenches(spec: StaticsSpec, data: PostureData, W, weight_N: float, push_N: float | None = None) -> dict:
+    """Every constraint of the program, evaluated in numpy on world wrenches W (6, n_c)
+    (independent of cvxpy's constraint objects). Returns the worst violation per family
+    (>= 0 violated by that much; <= 0 satisfied), in N, Nm or ratio units."""
+    W = np.asarray(W, float)
+    force, moment = net_wrench(data, W, weight_N)
+    out = {"force_balance_N": float(np.max(np.abs(force))), "moment_balance_Nm": float(np.max(np.abs(moment)))}
+    if push_N is not None:
+        out["push_N"] = abs(push_of(spec, W) - push_N)
+    uni, fric, cop, point = [], [], [], []
+    for k, c in enumerate(spec.contacts):
+        R = data.R_world_c[k]
+        f, m = R.T @ W[:3, k], R.T @ W[3:, k]
+        uni.append(-f[2])
+        if spec.cone == "pyramid":
+            fric.append(max(abs(f[0]), abs(f[1])) - c.mu / np.sqrt(2.0) * f[2])
+        else:
+            fric.append(np.hypot(f[0], f[1]) - c.mu * f[2])
+        if c.surface:
+            cop.append(max(abs(m[0]) - c.half_width_m * f[2], abs(m[1]) - c.half_length_m * f[2],
+                           abs(m[2]) - c.mu * c.torsion_radius_m * f[2] if spec.torsion else -np.inf))
+        else:
+            point.append(float(np.max(np.abs(W[3:, k]))))
+    out["unilateral_N"] = float(max(uni))
+    out["friction_N"] = float(max(fric))
+    out["cop_Nm"] = float(max(cop)) if cop else None
+    out["point_moment_Nm"] = float(max(point)) if point else 0.0
+    out["torque_ratio_excess"] = float(np.max(np.abs(torques_of(data, W)) / data.tau_max_Nm) - 1.0)
+    return out

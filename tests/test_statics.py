@@ -1,0 +1,275 @@
+"""Statics with cvxpy: equilibrium, cones and CoP checked in numpy from the problem's own ``fk``,
+the largest push against a bisection, the one torque mapping, the paper's initial posture, bad
+input, and the ``statics`` command."""
+
+import argparse
+import json
+
+import numpy as np
+import pytest
+
+from posture_opt.commands import statics as statics_cmd
+from posture_opt.errors import InputError
+from posture_opt.problem import load_problem
+from posture_opt.statics import (Statics, fixed_force_imbalance, largest_push, posture_at_design, push_bisection,
+                                 resolve_weight, statics_spec, torques_of)
+
+from conftest import PROBLEMS
+
+WEIGHT = 360.0
+TOL = 1e-6  # equilibrium residuals [N, Nm]
+TOL_BOUND = 1e-7 * WEIGHT  # cone and CoP bounds [N, Nm]: interior-point solutions sit ~1e-8 relative inside
+CONES = ["pyramid", "soc"]
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return load_problem(PROBLEMS / "paper-initial.yaml")
+
+
+@pytest.fixture(scope="module")
+def solvers(problem):
+    return {cone: Statics(statics_spec(problem, cone), problem.robot.n_joints) for cone in CONES}
+
+
+@pytest.fixture(scope="module")
+def postures(problem):
+    """Random reachable postures within the bounds (fixed seed), and the initial one."""
+    rng = np.random.default_rng(6)
+    out = [posture_at_design(problem, problem.initial_design)]
+    while len(out) < 6:
+        d = posture_at_design(problem, problem.lower + (problem.upper - problem.lower) * rng.random(problem.n_design))
+        if d.ik_ok:
+            out.append(d)
+    return out
+
+
+def independent_violations(problem, spec, data, W, weight, push):
+    """Worst violation of every constraint family, from problem.f('fk') and the robot file directly."""
+    T = [np.array(t) for t in problem.f("fk")(data.pose, data.q)]
+    p_cog = data.pose[:3]
+    force = W[:3].sum(axis=1) + np.array([0.0, 0.0, -weight])
+    moment = sum(W[3:, k] + np.cross(T[k][:3, 3] - p_cog, W[:3, k]) for k in range(W.shape[1]))
+    viol = {"force": np.abs(force).max(), "moment": np.abs(moment).max()}
+    pushed = sum(-W[0, k] for k, c in enumerate(problem.robot.contacts) if c.kind == "palm")  # d = +x
+    viol["push"] = abs(pushed - push)
+    fric, cop, uni, point = [], [], [], []
+    for k, (rc, c) in enumerate(zip(problem.robot.contacts, spec.contacts)):
+        R = T[k][:3, :3]
+        f, m = R.T @ W[:3, k], R.T @ W[3:, k]
+        uni.append(-f[2])
+        ft = [abs(f[0]) - c.mu / np.sqrt(2) * f[2], abs(f[1]) - c.mu / np.sqrt(2) * f[2]] if spec.cone == "pyramid" \
+            else [np.hypot(f[0], f[1]) - c.mu * f[2]]
+        fric.append(max(ft))
+        if rc.support_length_m is not None:
+            cop.append(max(abs(m[0]) - rc.support_width_m / 2 * f[2], abs(m[1]) - rc.support_length_m / 2 * f[2]))
+        else:
+            point.append(np.abs(W[3:, k]).max())
+    viol.update(unilateral=max(uni), friction=max(fric), cop=max(cop), point_moment=max(point))
+    tau = np.array(problem.f("torque_map")(data.pose, data.q, W)).ravel()
+    viol["torque"] = (np.abs(tau) / problem.torque_max_Nm).max() - 1.0
+    return viol, tau
+
+
+@pytest.mark.parametrize("objective", ["max_ratio", "sum_squares"])
+@pytest.mark.parametrize("cone", CONES)
+def test_distribution_satisfies_every_constraint(problem, solvers, postures, cone, objective):
+    st = solvers[cone]
+    for data in postures:
+        top = largest_push(st, data, WEIGHT)
+        assert top.status == "optimal", top.raw_status
+        push = 0.6 * top.value
+        r = st.distribute(data, WEIGHT, push, objective)
+        assert r.status == "optimal", r.raw_status
+        viol, tau = independent_violations(problem, st.spec, data, r.W_world, WEIGHT, push)
+        for family, v in viol.items():
+            assert v <= (TOL if family in ("force", "moment", "push") else TOL_BOUND), (family, v, data.pose)
+        np.testing.assert_allclose(r.tau_Nm, tau, atol=1e-9)
+        ratio = np.abs(tau) / problem.torque_max_Nm
+        expected = ratio.max() if objective == "max_ratio" else (ratio ** 2).sum()
+        assert r.value == pytest.approx(expected, rel=1e-9)
+
+
+@pytest.mark.parametrize("cone", CONES)
+def test_largest_push_agrees_with_bisection(problem, solvers, postures, cone):
+    st = solvers[cone]
+    for data in postures[:4]:
+        top = largest_push(st, data, WEIGHT)
+        assert top.status == "optimal"
+        viol, _ = independent_violations(problem, st.spec, data, top.W_world, WEIGHT, top.value)
+        assert max(viol["force"], viol["moment"]) <= TOL and max(viol.values()) <= TOL_BOUND, viol
+        # independent bisection on the distribution program's feasibility
+        lo, hi = 0.0, 2.0 * top.value + 10.0
+        assert st.distribute(data, WEIGHT, lo, "feasibility").status == "optimal"
+        assert st.distribute(data, WEIGHT, hi, "feasibility").status == "infeasible"
+        while hi - lo > 1e-6 * hi:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if st.distribute(data, WEIGHT, mid, "feasibility").status == "optimal" else (lo, mid)
+        assert top.value == pytest.approx(0.5 * (lo + hi), rel=1e-4)
+    assert push_bisection(st, postures[0], WEIGHT, 0.0, 400.0) == pytest.approx(
+        largest_push(st, postures[0], WEIGHT).value, rel=1e-4)
+
+
+def test_pyramid_is_inside_the_cone(solvers, postures):
+    for data in postures:
+        assert largest_push(solvers["pyramid"], data, WEIGHT).value <= largest_push(solvers["soc"], data, WEIGHT).value + 1e-6
+
+
+def test_one_torque_mapping(problem, solvers, postures):
+    """The paper's fixed wrenches: the same torques through the statics code (torques_of and the
+    cvxpy program's own J^T blocks) as through problem.f('torques')."""
+    W = problem.wrenches
+    for data in postures:
+        tau_fixed = np.array(problem.f("torques")(data.pose, data.q)).ravel()
+        np.testing.assert_allclose(torques_of(data, W), tau_fixed, atol=1e-10)
+        for st in solvers.values():
+            prog = st.program("max_ratio")
+            prog.set_posture(data, WEIGHT, 0.0)
+            prog.x.value = np.concatenate([
+                np.concatenate([data.R_world_c[k].T @ W[:3, k], data.R_world_c[k].T @ W[3:, k]])[:sl.stop - sl.start]
+                for k, sl in enumerate(prog.slices)])
+            np.testing.assert_allclose(prog.ratio.value * problem.torque_max_Nm, tau_fixed, atol=1e-10)
+            assert prog.push_expr.value == pytest.approx(160.0)
+    tau0 = torques_of(postures[0], W)  # the initial posture: Table 2's torques of joints 3, 9, 13
+    np.testing.assert_allclose(tau0[[2, 8, 12]], [30.5, -57.5, -11.3137085], atol=1e-6)
+
+
+def test_initial_posture_imbalance_and_verdict(problem, solvers, postures):
+    data = postures[0]
+    imb = fixed_force_imbalance(problem, data, WEIGHT)
+    # by hand from the file's contact points: r x f about the COG (0.075, 0, 0.75)
+    cog = np.array([0.075, 0.0, 0.75])
+    hand = sum(np.cross(np.array(t.position_m) - cog, t.force_N) for t in problem.contacts)
+    np.testing.assert_allclose(imb["net_moment_Nm"], hand, atol=1e-9)
+    np.testing.assert_allclose(imb["net_force_N"], 0.0, atol=1e-9)
+    assert imb["tipping_backward_Nm"] == pytest.approx(113.3726, abs=1e-4)
+    for cone, st in solvers.items():
+        r = st.distribute(data, WEIGHT, 160.0, "max_ratio")
+        assert r.status == "infeasible" and r.value is None and r.W_world is None and r.tau_Nm is None
+        assert r.relaxations["torque_limits"] == "infeasible"
+        assert set(r.binding) == {"friction", "cop", "balance"}
+        statics_only = st.distribute(data, WEIGHT, 160.0, "feasibility", drop=("torque_limits",))
+        assert statics_only.status == "infeasible"
+    # the largest push: < 160 N with either cone; SOC below the hand bound of "all weight on the
+    # right heel, palm friction fully downward": P = 63 / (0.708579 - 0.5 * 0.516421 - 0.05)
+    assert largest_push(solvers["pyramid"], data, WEIGHT).value == pytest.approx(128.4035, abs=1e-3)
+    soc = largest_push(solvers["soc"], data, WEIGHT).value
+    assert soc == pytest.approx(157.0511, abs=1e-3) and soc <= 63 / (0.708579 - 0.5 * 0.516421 - 0.05)
+
+
+@pytest.mark.parametrize("cone", CONES)
+def test_frictionless_palms_match_hand_statics(problem, postures, cone):
+    """Palms without friction push along -x only. Balance by hand: right foot's CoP at its heel
+    and inner edge (x=-0.1, y=-0.03), left's at its heel and outer edge (0.05, 0.13): roll
+    balance gives N_r = 0.13/0.16 * 360; pitch about the origin 27 + 0.1 N_r - 0.05 N_l = 0.708579 P."""
+    st = Statics(statics_spec(problem, cone, mu={"palm": 0.0}), problem.robot.n_joints)
+    n_r = 0.13 / 0.16 * WEIGHT
+    hand = (27.0 + 0.1 * n_r - 0.05 * (WEIGHT - n_r)) / 0.7085786438
+    assert largest_push(st, postures[0], WEIGHT).value == pytest.approx(hand, rel=1e-6)
+
+
+def test_program_built_once_and_dpp(problem, solvers, postures):
+    st = solvers["pyramid"]
+    prog = st.program("max_push")
+    assert st.program("max_push") is prog and prog.problem.is_dpp()
+    a = largest_push(st, postures[1], WEIGHT).value
+    b = largest_push(st, postures[2], WEIGHT).value
+    assert st.program("max_push") is prog and a != pytest.approx(b)
+
+
+def test_non_optimal_status_carries_no_number(problem, postures):
+    st = Statics(statics_spec(problem), problem.robot.n_joints, solvers=("CLARABEL",),
+                 solver_opts={"CLARABEL": {"max_iter": 1}})
+    r = largest_push(st, postures[0], WEIGHT, diagnose=False)
+    assert r.status == "failed" and r.raw_status != "optimal"
+    assert r.value is None and r.push_N is None and r.W_world is None and r.tau_Nm is None
+
+
+# ---- bad input -------------------------------------------------------------------------------
+
+def test_bad_spec_values(problem):
+    with pytest.raises(InputError, match="friction"):
+        statics_spec(problem, mu={"sole": -0.1})
+    with pytest.raises(InputError, match="support rectangle"):
+        statics_spec(problem, support={"sole": (0.2, 0.0)})
+    with pytest.raises(InputError, match="support rectangle"):
+        statics_spec(problem, support={"l_sole": (-0.2, 0.1)})
+    with pytest.raises(InputError, match="non-zero length"):
+        statics_spec(problem, push_direction=(0, 0, 0))
+    with pytest.raises(InputError, match="weight"):
+        resolve_weight(problem, None)
+    with pytest.raises(InputError, match="positive weight"):
+        resolve_weight(problem, -1.0)
+
+
+def edit(path, old, new):
+    text = path.read_text()
+    assert old in text, old
+    path.write_text(text.replace(old, new, 1))
+
+
+def test_bad_files(problem_copy):
+    path = problem_copy / "paper-initial.yaml"
+    edit(path, "force_N: [80, 0, 180]}", "force_N: [80, 0, 180], friction_coefficient: -0.5}")
+    with pytest.raises(InputError, match="friction"):
+        load_problem(path)
+    robot = problem_copy / "robots" / "humanoid18.yaml"
+    edit(robot, "{length_m: 0.20, width_m: 0.10}", "{length_m: 0.20, width_m: 0.0}")
+    edit(path, ", friction_coefficient: -0.5}", "}")
+    with pytest.raises(InputError, match="width_m"):
+        load_problem(path)
+
+
+def run_statics(*argv):
+    parser = argparse.ArgumentParser()
+    statics_cmd.register(parser.add_subparsers())
+    args = parser.parse_args(["statics", *map(str, argv)])
+    return args.func(args)
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--mu-palm", "-0.2"], "friction"),
+    (["--foot", "0.2,0"], "support rectangle"),
+    (["--foot", "0.2"], "--foot"),
+    (["--direction", "0,0,0"], "non-zero length"),
+    (["--weight", "0"], "positive weight"),
+    (["--push", "-5"], "push"),
+], ids=["negative-mu", "zero-foot", "foot-one-number", "zero-direction", "zero-weight", "negative-push"])
+def test_command_bad_arguments(argv, match):
+    with pytest.raises(InputError, match=match):
+        run_statics(PROBLEMS / "paper-initial.yaml", *argv)
+
+
+def test_command_missing_weight(problem_copy):
+    path = problem_copy / "paper-initial.yaml"
+    for side in ("r_sole", "l_sole"):
+        text = path.read_text()
+        start = text.index(f"  {side}:")
+        line = text[start:text.index("\n", start)]
+        path.write_text(text.replace(line, line.replace("force_N: [80, 0, 180]", "force_N: [80, 0, 0]")))
+    with pytest.raises(InputError, match="weight"):
+        run_statics(path)
+
+
+def test_command_json_at_initial_pose(capsys):
+    assert run_statics(PROBLEMS / "paper-initial.yaml", "--json") == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["weight_N"] == 360.0 and doc["push_N"] == pytest.approx(160.0)
+    assert doc["fixed_forces"]["tipping_backward_Nm"] == pytest.approx(113.3726, abs=1e-4)
+    assert doc["balance_without_torque_limits"]["status"] == "infeasible"
+    assert doc["distribution"]["status"] == "infeasible" and doc["distribution"]["value"] is None
+    assert doc["largest_push"]["value"] == pytest.approx(128.4035, abs=1e-3)
+    assert doc["largest_push_with_relaxed"]["torque_limits"]["push_N"] == pytest.approx(128.4035, abs=1e-3)
+
+
+def test_command_feasible_push_text(capsys):
+    assert run_statics(PROBLEMS / "paper-initial.yaml", "--push", "100", "--cone", "soc",
+                       "--pose", "Px=0.1,Pz=0.7,Ry=-5") == 0
+    out = capsys.readouterr().out
+    assert "distributed wrenches (max_ratio) under 100 N: optimal" in out
+    assert "largest torque ratio" in out and "fixed-force [Nm]" in out
+
+
+def test_command_unreachable_pose(capsys):
+    assert run_statics(PROBLEMS / "paper-initial.yaml", "--pose", "Px=0.15,Pz=0.8,Ry=15") == 2
+    assert "not reachable" in capsys.readouterr().err
