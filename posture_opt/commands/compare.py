@@ -1,0 +1,57 @@
+"""``posture-opt compare PROBLEM --solver P1 --solver P2 ... --out DIR [--seed N]``.
+
+Runs every solver profile on the problem and writes a comparison report into DIR (report.md,
+self-contained report.html, results.json, figures as PNG and SVG), atomically: an earlier
+report in DIR stays whole if this run fails or is interrupted. DIR is checked before any
+solving. Prints the comparison as a table. Exit 0 when some solver found a feasible posture,
+3 when none did (the report is still written), 2 for bad input.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from ..backends.registry import load_profile
+from ..errors import InputError
+from ..problem import load_problem
+from ..report.atomic import atomic_dir, prepare_stage
+from ..report.case import terminal_table, write_case_report
+from ..report.compare import run_comparison
+
+
+def register(sub) -> None:
+    p = sub.add_parser("compare", help="run several solver profiles on a problem and write a comparison report")
+    p.add_argument("problem", help="problem YAML file")
+    p.add_argument("--solver", action="append", required=True, metavar="PROFILE",
+                   help="solver profile YAML (repeat for each solver)")
+    p.add_argument("--out", required=True, metavar="DIR", help="report folder (replaced as a whole)")
+    p.add_argument("--seed", type=int, default=0, help="random seed for every solver (default 0)")
+    p.set_defaults(func=run)
+
+
+def load_inputs(problem_path, solver_paths):
+    """The problem and its profiles, every bad input an InputError."""
+    problem = load_problem(problem_path)
+    if problem.objective is None:
+        raise InputError(str(problem_path), "objective", "an objective to optimize", "none declared")
+    profiles = [load_profile(s) for s in solver_paths]
+    names = [p.name for p in profiles]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise InputError("command line", "--solver", "profiles with distinct names", f"{dup} more than once")
+    return problem, profiles
+
+
+def progress(result) -> None:
+    print(f"  {result.solver}: {result.status} in {result.wall_time_s:.2f} s", file=sys.stderr)
+
+
+def run(args) -> int:
+    problem, profiles = load_inputs(args.problem, args.solver)
+    stage = prepare_stage(args.out)  # an unwritable DIR fails here, before any solving
+    with atomic_dir(args.out, stage) as folder:
+        c = run_comparison(problem, profiles, args.seed, on_result=progress)
+        write_case_report(c, folder)
+    print(f"{problem.name}: {len(profiles)} solvers, seed {args.seed}; report in {args.out}/report.html")
+    print(terminal_table(c))
+    return 0 if any(r.found for r in c.results) else 3

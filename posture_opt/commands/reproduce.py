@@ -1,0 +1,91 @@
+"""``posture-opt reproduce [--out reports/paper] [--seed N]``: the whole paper in one command.
+
+The three cases (problems/paper-case1..3.yaml) with the solver profiles sga-paper, ga-tuned,
+ipopt and grid (solvers/*.yaml); one comparison report per case in OUT/case1..3, the case-3
+trajectory to its optimum in OUT/case3/trajectory, and OUT/index.md + index.html linking and
+summarizing them beside the paper's Tables 6-8. OUT is replaced atomically and checked before
+any solving. Exit 0 when every case has a feasible answer, 3 otherwise, 2 for bad input.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from ..errors import InputError
+from ..report.atomic import atomic_dir, prepare_stage
+from ..report.case import terminal_table, write_case_report
+from ..report.compare import run_comparison
+from ..report.index import write_index
+from ..report.trajectory import write_trajectory
+from ..report.tables import design_fmt
+from .compare import load_inputs, progress
+
+CASES = ("case1", "case2", "case3")
+PROFILES = ("sga-paper", "ga-tuned", "ipopt", "grid")
+TRAJECTORY_CASE = "case3"
+REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+def register(sub) -> None:
+    p = sub.add_parser("reproduce", help="all three paper cases with every solver: reports, index, trajectory")
+    p.add_argument("--out", default="reports/paper", metavar="DIR", help="output folder (default reports/paper)")
+    p.add_argument("--seed", type=int, default=0, help="random seed for every solver (default 0)")
+    p.add_argument("--root", default=None, metavar="DIR",
+                   help="folder holding problems/ and solvers/ (default: the current folder if it has them, "
+                        "else the source tree)")
+    p.set_defaults(func=run)
+
+
+def find_root(root) -> Path:
+    if root is not None:
+        return Path(root)
+    cwd = Path.cwd()
+    return cwd if (cwd / "problems").is_dir() and (cwd / "solvers").is_dir() else REPO_ROOT
+
+
+def inputs(root: Path):
+    """[(case name, problem, profiles)], every missing or bad file an InputError."""
+    out = []
+    solver_paths = [root / "solvers" / f"{s}.yaml" for s in PROFILES]
+    for case in CASES:
+        path = root / "problems" / f"paper-{case}.yaml"
+        for f in [path] + solver_paths:
+            if not f.is_file():
+                raise InputError(str(f), "", "an existing file (reproduce needs problems/paper-case1..3.yaml and "
+                                 f"solvers/{{{','.join(PROFILES)}}}.yaml)", "no such file")
+        problem, profiles = load_inputs(path, solver_paths)
+        out.append((case, problem, profiles))
+    return out
+
+
+def run(args) -> int:
+    t0 = time.perf_counter()
+    jobs = inputs(find_root(args.root))
+    stage = prepare_stage(args.out)  # an unwritable OUT fails here, before any solving
+    cases = []
+    traj_note = ""
+    with atomic_dir(args.out, stage) as folder:
+        for case, problem, profiles in jobs:
+            print(f"{case} ({problem.name}):", file=sys.stderr)
+            c = run_comparison(problem, profiles, args.seed, on_result=progress)
+            extra = []
+            if case == TRAJECTORY_CASE:
+                if c.best is not None:
+                    label = f"the optimum of `{c.best.solver}` (" + ", ".join(
+                        f"{v.name} = {design_fmt(v, x)} {v.unit}" for v, x in zip(problem.design, c.best.design)) + ")"
+                    extra, traj_note = write_trajectory(problem, c.best.design, folder / case, label)
+                else:
+                    traj_note = "No trajectory: no solver found a feasible posture for case 3."
+            write_case_report(c, folder / case, extra)
+            cases.append((case, c))
+        write_index(folder, cases, time.perf_counter() - t0, args.seed, traj_note)
+    wall = time.perf_counter() - t0
+    for case, c in cases:
+        print(f"\n{case}: {c.problem.name}, {c.problem.objective.sense} {c.problem.objective.name}, "
+              f"F initial {c.F_initial:.6f}" + (f", paper's GA {c.paper.F_paper:.6f}" if c.paper and c.paper.F_paper
+                                               is not None else ""))
+        print(terminal_table(c))
+    print(f"\nreproduce: {len(cases)} cases in {wall:.1f} s; index in {args.out}/index.html")
+    return 0 if all(c.best is not None for _, c in cases) else 3

@@ -1,0 +1,176 @@
+"""One comparison report: the document, its figures, and the files of a report folder.
+
+    <folder>/report.md, report.html (self-contained), results.json, figures/<name>.png|.svg
+
+``write_case_report`` writes into a folder as it is (the caller makes it atomic, see atomic.py).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from . import figures as figs
+from . import html, markdown, tables
+from .compare import Comparison, comparison_json, is_certified
+from .doc import Bullets, Document, Figure, Heading, Para
+from ..model.objectives import METRIC_NAMES
+from .paper import PRINTED_DECIMALS, metric_differs, verdict
+
+SECTION_TITLES = ("Problem", "Software", "Summary", "Optimality gap", "Against the paper", "Results per solver",
+                  "Figures", "Joint angles and torques")
+
+
+def make_figures(c: Comparison, folder) -> list[Figure]:
+    """Draw and save every figure; returns the Figure blocks in report order."""
+    blocks = []
+    f = figs.posture_figure(c)
+    figs.save(f, folder, "figures/posture")
+    blocks.append(Figure("figures/posture", "Side view (x-z) of the initial posture (grey) and each solver's optimum; "
+                         "right limbs solid, left dashed, contact forces on the robot as arrows (the paper's "
+                         "Figs. 4 and 8a-10a)."))
+    f = figs.torque_ratio_figure(c)
+    figs.save(f, folder, "figures/torque_ratio")
+    blocks.append(Figure("figures/torque_ratio", "Torque ratio 100 |τ|/τmax of every joint, initial posture against "
+                         "each optimum; the dashed line is the limit (the paper's Figs. 8b-10b)."))
+    f = figs.convergence_figure(c)
+    if f is not None:
+        figs.save(f, folder, "figures/convergence")
+        blocks.append(Figure("figures/convergence", "GA convergence: best and mean objective of the feasible "
+                             "individuals per generation, the number feasible (right axis), and the optimum F* as "
+                             "a dashed line."))
+    sl = figs.slices(c)
+    f = figs.landscape_1d_figure(c, sl)
+    figs.save(f, folder, "figures/landscape_1d")
+    blocks.append(Figure("figures/landscape_1d", "The objective along each design variable through the optimum "
+                         "(the others held there); grey: infeasible (IK fails or a torque over its limit)."))
+    pair = figs.important_pair(sl)
+    if pair is not None:
+        f = figs.landscape_2d_figure(c, pair)
+        figs.save(f, folder, "figures/landscape_2d")
+        names = " and ".join(c.problem.design[k].name for k in pair)
+        blocks.append(Figure("figures/landscape_2d", f"The objective over {names}, the two variables along which it "
+                             "varies most, with the rest held at the optimum; hatched: infeasible."))
+    return blocks
+
+
+def _problem_blocks(c: Comparison) -> list:
+    p = c.problem
+    r = p.robot
+    obj = p.objective
+    return [
+        Heading("Problem"),
+        Para(p.description or p.name),
+        Bullets((f"robot `{r.name}`: {r.n_joints} joints, contacts " + ", ".join(f"`{x.name}` ({x.limb})" for x in r.contacts),
+                 f"objective: **{obj.sense} {obj.name}**, {obj.kind.description}",
+                 "constraints: " + ", ".join({"torque_limits": "|τ_i| ≤ τmax_i for every joint",
+                                              "ik_exists": "the IK has a solution (every contact reached)"}.get(k, k)
+                                             for k in p.constraints),
+                 f"problem file `{p.path}`; seed {c.seed}")),
+        tables.contacts_table(p),
+        tables.design_table(p),
+    ]
+
+
+def _software_blocks(c: Comparison) -> list:
+    v = c.versions
+    return [Heading("Software"),
+            Bullets(tuple(f"{k} {v[k]}" for k in ("casadi", "deap", "ipopt", "numpy", "matplotlib") if k in v))]
+
+
+def _gap_blocks(c: Comparison) -> list:
+    b = c.best
+    if b is None:
+        text = "No solver found a feasible posture, so there is no optimum to measure gaps against."
+    else:
+        what = ("the best certified answer (grid or IPOPT with status optimal)" if c.best_certified
+                else "the best answer found; **no solver certified an optimum**, so these gaps are relative")
+        text = (f"F* = {b.objective_value:.6f} from `{b.solver}` ({b.backend}), {what}. The gap is F* - F in "
+                f"objective units (sense-aware: positive means worse), and the share of the possible improvement "
+                f"missed is (F* - F) / (F* - F_initial) with F_initial = {c.F_initial:.6f} at the initial posture.")
+    out = [Heading("Optimality gap"), Para(text), tables.gap_table(c)]
+    if c.notes:
+        out.append(Bullets(c.notes))
+    return out
+
+
+def _paper_blocks(c: Comparison) -> list:
+    pc = c.paper
+    out = [Heading("Against the paper")]
+    if pc is None:
+        return out + [Para("The problem file gives no published numbers to compare with.")]
+    out.append(Para(f"Published: {pc.source}. {pc.note}"))
+    out.append(Para("The paper prints four metrics of its GA's posture, not the pose itself, so its posture cannot be "
+                    "re-evaluated under this model; what can be compared is its objective value recovered from the "
+                    f"printed metrics ({pc.formula}; uncertainty from the paper's rounding) and the metrics row by "
+                    "row."))
+    out.append(Para(f"**{pc.verdict}**"))
+    return out
+
+
+def _solver_blocks(c: Comparison) -> list:
+    out = [Heading("Results per solver")]
+    p = c.problem
+    pc = c.paper
+    for k, r in enumerate(c.results):
+        out.append(Heading(f"{r.solver} ({r.backend}): {r.status}", 3))
+        if not r.found:
+            out.append(Para(f"No feasible posture: status **{r.status}**"
+                            + (f", reason: {r.message}" if r.message else "") + "."))
+        out.append(tables.solver_table(c, k))
+        if pc is not None and r.found and r.metrics is not None:
+            diffs = [f"{tables.METRIC_LABELS[n].split(' [')[0].lower()} {r.metrics[i]:.4f} against {pc.metrics[n]:.{PRINTED_DECIMALS[n]}f}"
+                     for i, n in enumerate(METRIC_NAMES) if n in pc.metrics and metric_differs(n, r.metrics[i], pc.metrics[n])]
+            if pc.F_paper is not None:
+                out.append(Para(verdict(p, r.objective_value, f"`{r.solver}`", pc.F_paper, pc.F_uncertainty, c.F_initial,
+                                        certified=is_certified(r))))
+            if diffs:
+                out.append(Para("Metrics that differ from the paper's beyond its rounding: " + "; ".join(diffs) + "."))
+        out.append(tables.detail_table(c, k))
+    return out
+
+
+def build_document(c: Comparison, figure_blocks, extra_blocks=()) -> Document:
+    p = c.problem
+    doc = Document(f"Solver comparison: {p.name}")
+    b = c.best
+    lead = (f"Best answer: `{b.solver}` with F = {b.objective_value:.6f} ({p.objective.sense} {p.objective.name}), "
+            f"{'certified' if c.best_certified else 'not certified'}; the initial posture has F = {c.F_initial:.6f}."
+            if b is not None else "No solver found a feasible posture.")
+    doc.add(Para(lead + f" Solvers ran in {c.wall_time_s:.2f} s in total (seed {c.seed})."))
+    doc.add(*_problem_blocks(c), *_software_blocks(c))
+    doc.add(Heading("Summary"), tables.summary_table(c))
+    doc.add(*_gap_blocks(c), *_paper_blocks(c), *_solver_blocks(c))
+    doc.add(Heading("Figures"), *figure_blocks)
+    doc.add(*extra_blocks)
+    doc.add(Heading("Joint angles and torques"), tables.joints_table(c, "angle"), tables.joints_table(c, "torque"))
+    return doc
+
+
+def write_case_report(c: Comparison, folder, extra_blocks=()) -> dict:
+    """Write report.md, report.html, results.json and the figures into folder; returns the paths."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    fig_blocks = make_figures(c, folder)
+    doc = build_document(c, fig_blocks, extra_blocks)
+    paths = {"md": folder / "report.md", "html": folder / "report.html", "json": folder / "results.json"}
+    paths["md"].write_text(markdown.render(doc), encoding="utf-8")
+    paths["html"].write_text(html.render(doc, folder), encoding="utf-8")
+    paths["json"].write_text(json.dumps(comparison_json(c), indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    return paths
+
+
+def terminal_table(c: Comparison) -> str:
+    """The comparison as a plain-text table for the terminal."""
+    from ..commands.common import format_table
+
+    rows = []
+    for r, (g, share) in zip(c.results, c.gaps):
+        d = r.design if r.design is not None else [None] * c.problem.n_design
+        rows.append([r.solver, r.backend, r.status, tables.fnum(r.objective_value, 6)]
+                    + [tables.design_fmt(v, x) for v, x in zip(c.problem.design, d)]
+                    + [tables.fsig(g), tables.fsig(None if share is None else 100 * share), tables.fnum(r.wall_time_s, 2),
+                       str(r.evaluations)])
+    headers = (["solver", "backend", "status", "F"] + [tables.design_label(v) for v in c.problem.design]
+               + ["gap F*-F", "gap share [%]", "time [s]", "evals"])
+    return format_table(headers, rows, "lll" + "r" * (len(headers) - 3))

@@ -1,0 +1,187 @@
+"""Run several solver profiles on one problem and compare their answers.
+
+The comparison, for results R_k with objective values F_k (recomputed by the shared Functions):
+
+    F*        the best certified value: the best F_k over results with status ``optimal`` from a
+              certifying backend (grid, or IPOPT converged); without one, the best found value,
+              labelled as not certified
+    F_init    the objective at the problem's initial design, problem.evaluate(initial_design)
+    gap_k     = s (F* - F_k)            in objective units, s = +1 maximize, -1 minimize (>= 0 worse)
+    share_k   = (F* - F_k) / (F* - F_init)   the share of the possible improvement missed
+
+A result without a feasible answer has no gap (None); its row still carries status and reason.
+"""
+
+from __future__ import annotations
+
+import glob
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from importlib import metadata
+
+import numpy as np
+
+from ..backends.base import Result, gap, sense_sign
+from ..summary import design_dict, metrics_dict
+from . import paper
+
+CERTIFYING_BACKENDS = ("grid", "ipopt")
+
+
+@dataclass(frozen=True)
+class Comparison:
+    problem: object
+    results: tuple[Result, ...]
+    seed: int | None
+    initial: dict  # problem.evaluate(initial_design), numpy arrays
+    F_initial: float
+    best_index: int | None  # index into results of F* (None: nothing feasible)
+    best_certified: bool
+    gaps: tuple  # per result: (gap in objective units, share) or (None, None)
+    paper: paper.PaperComparison | None
+    versions: dict
+    wall_time_s: float
+    notes: tuple = field(default_factory=tuple)
+
+    @property
+    def best(self) -> Result | None:
+        return None if self.best_index is None else self.results[self.best_index]
+
+    @property
+    def F_best(self) -> float | None:
+        b = self.best
+        return None if b is None else b.objective_value
+
+
+def is_certified(r: Result) -> bool:
+    return r.status == "optimal" and r.backend in CERTIFYING_BACKENDS and r.objective_value is not None
+
+
+def better(problem, a: float, b: float) -> bool:
+    """True when value a is strictly better than b under the objective's sense."""
+    return sense_sign(problem) * (a - b) > 0
+
+
+def build_comparison(problem, results, seed=None, wall_time_s: float = 0.0) -> Comparison:
+    """The comparison of already computed results (see the module docstring)."""
+    results = tuple(results)
+    init = problem.evaluate(problem.initial_design)
+    F_init = float(init["objective"][0])
+    s = sense_sign(problem)
+
+    def pick(pred):
+        idx = [k for k, r in enumerate(results) if pred(r)]
+        return max(idx, key=lambda k: s * results[k].objective_value) if idx else None
+
+    best = pick(is_certified)
+    certified = best is not None
+    if best is None:
+        best = pick(lambda r: r.found and r.objective_value is not None)
+    notes = []
+    gaps = []
+    for r in results:
+        if best is None or not r.found or r.objective_value is None:
+            gaps.append((None, None))
+            continue
+        F_star = results[best].objective_value
+        gaps.append((s * (F_star - r.objective_value), gap(problem, r.objective_value, F_star, F_init)))
+    if certified:
+        for r, (g, _) in zip(results, gaps):
+            if g is not None and g < -1e-9 * max(1.0, abs(results[best].objective_value)):
+                notes.append(f"{r.solver} ({r.backend}, {r.status}) found a value better than the certified "
+                             f"optimum by {-g:.3g}: the certificate is at the grid's resolution or IPOPT's "
+                             "local optimum, not exact")
+    pc = paper.compare(problem, results[best] if best is not None else None, F_init, certified)
+    return Comparison(problem, results, seed, init, F_init, best, certified, tuple(gaps), pc, library_versions(),
+                      wall_time_s, tuple(notes))
+
+
+def run_comparison(problem, profiles, seed=None, on_result=None) -> Comparison:
+    """Run every profile (``posture_opt.solve.run_profile``: a backend exception becomes a
+    ``failed`` Result) and compare; on_result(result) is called after each solver."""
+    from ..solve import run_profile
+
+    t0 = time.perf_counter()
+    results = []
+    for prof in profiles:
+        r = run_profile(problem, prof, seed)
+        results.append(r)
+        if on_result is not None:
+            on_result(r)
+    return build_comparison(problem, results, seed, time.perf_counter() - t0)
+
+
+# ---- versions ------------------------------------------------------------------------------
+def library_versions() -> dict:
+    """Versions of the numerical libraries: casadi, deap, ipopt (from CasADi's bundled library)."""
+    out = {}
+    for name in ("casadi", "deap", "numpy", "matplotlib"):
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    out["ipopt"] = ipopt_version(out.get("casadi"))
+    return out
+
+
+def ipopt_version(casadi_version=None) -> str:
+    """IPOPT's version from the shared library CasADi ships (libipopt.so.X.Y.Z), else 'bundled with casadi X'."""
+    try:
+        import casadi
+
+        folder = os.path.dirname(casadi.__file__)
+        if not casadi.has_nlpsol("ipopt"):
+            return "not available in this casadi"
+    except Exception:  # pragma: no cover - casadi missing
+        return "unknown (casadi not importable)"
+    found = []
+    for path in glob.glob(os.path.join(folder, "libipopt*")):
+        tail = os.path.basename(path).split(".so.")[-1] if ".so." in path else ""
+        parts = tail.split(".")
+        if len(parts) == 3 and all(p.isdigit() for p in parts):
+            found.append(tuple(int(p) for p in parts))
+    if found:
+        return ".".join(map(str, max(found))) + f", bundled with casadi {casadi_version}"
+    return f"bundled with casadi {casadi_version}"
+
+
+# ---- JSON -------------------------------------------------------------------------------------
+def _f(x):
+    return None if x is None or not math.isfinite(float(x)) else float(x)
+
+
+def comparison_json(c: Comparison) -> dict:
+    """results.json: the problem in brief, versions, the initial posture, every Result in its
+    ``solve --json`` form, and the comparison block."""
+    p = c.problem
+    best = c.best
+    comp = {
+        "objective": {"name": p.objective.name, "sense": p.objective.sense},
+        "initial_value": _f(c.F_initial),
+        "best_value": _f(c.F_best),
+        "best_solver": best.solver if best else None,
+        "best_backend": best.backend if best else None,
+        "best_certified": c.best_certified,
+        "gaps": [{"solver": r.solver, "backend": r.backend, "status": r.status,
+                  "gap_objective_units": _f(g), "gap_share": _f(sh)} for r, (g, sh) in zip(c.results, c.gaps)],
+        "notes": list(c.notes),
+        "paper": c.paper.to_json() if c.paper else None,
+    }
+    return {
+        "problem": p.name,
+        "problem_file": str(p.path),
+        "seed": c.seed,
+        "versions": c.versions,
+        "wall_time_s": c.wall_time_s,
+        "initial": {"design": design_dict(p, p.initial_design), "metrics": metrics_dict(c.initial["metrics"]),
+                    "objective": _f(c.F_initial)},
+        "results": [r.to_json(p) for r in c.results],
+        "comparison": comp,
+    }
+
+
+def ratio_pct(problem, tau_Nm) -> np.ndarray:
+    """Torque ratio per joint, 100 |tau_i| / tau_max_i [%]."""
+    return 100.0 * np.abs(np.asarray(tau_Nm, float)) / problem.torque_max_Nm

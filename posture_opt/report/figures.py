@@ -1,0 +1,346 @@
+"""The report's figures, as matplotlib Figures (no pyplot state), saved as PNG and SVG.
+
+- postures: side views (x-z) of the initial posture and each solver's optimum, one panel per
+  solver, drawn by ``posture_opt.plotting.side_view.draw_posture`` (the paper's Figs. 4, 8a-10a);
+- torque ratios: 100 |tau_i| / tau_max_i per joint, initial against each optimum, grouped bars
+  with the limit at 100 % (Figs. 8b-10b);
+- convergence: each GA's best and mean objective of the feasible individuals per generation
+  (Result.history), the number feasible on a twin axis, the certified optimum F* as a line;
+- landscape: the objective along each design variable through the optimum (1-D slices), and a
+  contour over the two variables along which F varies most, others held at the optimum, with
+  infeasible designs (IK fails or a torque over its limit) masked; all from
+  ``problem.evaluate_batch``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
+
+from ..plotting.side_view import add_legend, draw_posture  # noqa: E402
+from ..backends.base import FEASIBILITY_TOL  # noqa: E402
+from .compare import Comparison  # noqa: E402
+from .paper import units  # noqa: E402
+from .compare import ratio_pct  # noqa: E402
+
+N_SLICE = 241  # points per 1-D slice
+N_CONTOUR = 101  # points per axis of the 2-D contour
+ZOOM_SHARE = 0.05  # the zoomed 1-D slices span the optimum +- this share of each variable's range
+INFEASIBLE_COLOR = "0.82"
+SOLVER_COLORS = ("C0", "C1", "C2", "C4", "C5", "C6", "C8", "C9")  # no red (the forces) and no grey (the initial)
+
+
+def save(fig: Figure, folder, stem: str) -> list[Path]:
+    """Write <folder>/<stem>.png (110 dpi) and .svg; returns both paths."""
+    folder = Path(folder)
+    (folder / stem).parent.mkdir(parents=True, exist_ok=True)
+    paths = [folder / f"{stem}.png", folder / f"{stem}.svg"]
+    fig.savefig(paths[0], dpi=110)
+    fig.set_layout_engine("none")  # the layout is settled by the first save: do not solve it again
+    fig.savefig(paths[1])
+    return paths
+
+
+def solver_color(c: Comparison, r) -> str:
+    """The colour of a result in every figure: C<k>, k its position in the comparison."""
+    k = [id(x) for x in c.results].index(id(r))
+    return SOLVER_COLORS[k % len(SOLVER_COLORS)]
+
+
+def _flabel(problem) -> str:
+    u = units(problem)
+    return f"F = {problem.objective.name}" + (f" [{u}]" if u else "")
+
+
+# ---- postures --------------------------------------------------------------------------------
+def posture_figure(c: Comparison) -> Figure:
+    p = c.problem
+    found = [r for r in c.results if r.design is not None and r.q is not None]
+    panels = found or [None]
+    ncol = min(2, len(panels))
+    nrow = math.ceil(len(panels) / ncol)
+    fig = Figure(figsize=(5.2 * ncol, 4.9 * nrow), layout="constrained")
+    init_pose = p.pose_of(p.initial_design)
+    for k, r in enumerate(panels):
+        ax = fig.add_subplot(nrow, ncol, k + 1)
+        draw_posture(ax, p, init_pose, c.initial["q"], label="initial (A)", color="0.6", alpha=0.75,
+                     forces=r is None, scene=True, legend=False, lw=1.6)
+        if r is not None:
+            draw_posture(ax, p, p.pose_of(r.design), r.q, label=f"{r.solver} (B)", color=solver_color(c, r), forces=True,
+                         scene=False, legend=False)
+            ax.set_title(f"{r.solver} ({r.status}): " + ", ".join(_design_text(p, r.design)), fontsize=9)
+        else:
+            ax.set_title("initial posture (no solver found a posture)", fontsize=9)
+        ax.grid(True, lw=0.3, alpha=0.5)
+        add_legend(ax, loc="upper left", fontsize=7)
+    fig.suptitle(f"{p.name}: side view (x-z), initial posture (grey) and each solver's optimum", fontsize=11)
+    return fig
+
+
+def _design_text(problem, design) -> list[str]:
+    out = []
+    for v, x in zip(problem.design, design):
+        out.append(f"{v.name} = {v.to_file_units(x):.3f} deg" if v.unit == "deg" else f"{v.name} = {x:.4f} m")
+    return out
+
+
+# ---- torque ratios ---------------------------------------------------------------------------
+def torque_ratio_figure(c: Comparison) -> Figure:
+    p = c.problem
+    rows = [("initial (A)", ratio_pct(p, c.initial["tau_Nm"]), "0.6")] + [
+        (r.solver, ratio_pct(p, r.tau_Nm), solver_color(c, r)) for r in c.results if r.tau_Nm is not None]
+    n = p.robot.n_joints
+    fig = Figure(figsize=(11.5, 4.8), layout="constrained")
+    ax = fig.add_subplot()
+    width = 0.84 / len(rows)
+    x = np.arange(n)
+    for k, (label, ratio, color) in enumerate(rows):
+        ax.bar(x - 0.42 + width * (k + 0.5), ratio, width, label=label, color=color, edgecolor="none")
+    ax.axhline(100.0, color="tab:red", ls="--", lw=1.2, label="torque limit (100 %)")
+    ax.set_xticks(x, [f"{j.number} {j.name}" for j in p.robot.joints], rotation=55, ha="right", fontsize=8)
+    ax.set_xlim(-0.6, n - 0.4)
+    top = max(105.0, max(float(np.max(r)) for _, r, _ in rows) * 1.08)
+    ax.set_ylim(0, top)
+    ax.set_xlabel("joint (number and name)")
+    ax.set_ylabel("torque ratio 100 |τ| / τmax [%]")
+    ax.set_title(f"{p.name}: torque ratio of every joint, initial posture against each optimum", fontsize=10)
+    ax.grid(True, axis="y", lw=0.3, alpha=0.6)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.9)
+    return fig
+
+
+# ---- GA convergence --------------------------------------------------------------------------
+def ga_results(c: Comparison):
+    return [r for r in c.results if r.history and "gen" in r.history[0]]
+
+
+def convergence_figure(c: Comparison) -> Figure | None:
+    """One panel per result with a per-generation history; None when there is none."""
+    runs = ga_results(c)
+    if not runs:
+        return None
+    p = c.problem
+    fig = Figure(figsize=(5.6 * len(runs), 4.3), layout="constrained")
+    for k, r in enumerate(runs):
+        ax = fig.add_subplot(1, len(runs), k + 1)
+        gen = np.array([h["gen"] for h in r.history], float)
+        best = np.array([_num(h.get("best_objective")) for h in r.history])
+        mean = np.array([_num(h.get("mean_objective")) for h in r.history])
+        nfeas = np.array([_num(h.get("n_feasible")) for h in r.history])
+        ax2 = ax.twinx()
+        ax2.fill_between(gen, 0, nfeas, step="mid", color="tab:green", alpha=0.13, lw=0)
+        ax2.step(gen, nfeas, where="mid", color="tab:green", lw=0.8, alpha=0.7)
+        pop = max(int(h.get("evals") or 0) for h in r.history) or np.nanmax(nfeas)
+        ax2.set_ylim(0, 1.05 * max(pop, 1))
+        ax2.set_ylabel("feasible individuals per generation", color="tab:green")
+        ax2.tick_params(axis="y", colors="tab:green")
+        ax.set_zorder(ax2.get_zorder() + 1)
+        ax.patch.set_visible(False)
+        ax.plot(gen, mean, color="tab:orange", lw=1.1, label="mean of feasible")
+        ax.plot(gen, best, color="tab:blue", lw=1.6, label="best of generation")
+        if c.F_best is not None:
+            what = "certified optimum F*" if c.best_certified else "best found F*"
+            ax.axhline(c.F_best, color="k", ls="--", lw=1.0, label=f"{what} = {c.F_best:.5g}")
+        _convergence_ylim(ax, best, mean, c.F_best, c.F_initial)
+        ax.set_xlabel("generation")
+        ax.set_ylabel(_flabel(p))
+        ax.set_title(f"{r.solver}: final F = {r.objective_value:.5g}" if r.objective_value is not None
+                     else f"{r.solver}: {r.status}", fontsize=10)
+        ax.grid(True, lw=0.3, alpha=0.5)
+        handles, labels = ax.get_legend_handles_labels()
+        handles.append(Patch(color="tab:green", alpha=0.35, label="feasible individuals (right axis)"))
+        ax.legend(handles=handles, fontsize=7, loc="lower right" if p.objective.sense == "maximize" else "upper right",
+                  framealpha=0.9)
+    fig.suptitle(f"{p.name}: GA convergence, objective {p.objective.sense}d", fontsize=11)
+    return fig
+
+
+def _num(x) -> float:
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _convergence_ylim(ax, best, mean, F_star, F_init):
+    """Zoom on the informative band: the best curve, F*, the initial value and the mean's bulk."""
+    vals = [v for v in np.concatenate([best, [F_star if F_star is not None else np.nan, F_init]]) if np.isfinite(v)]
+    m = mean[np.isfinite(mean)]
+    if m.size:
+        vals += list(np.percentile(m, [5, 95]))
+    if not vals:
+        return
+    lo, hi = min(vals), max(vals)
+    pad = 0.08 * (hi - lo) if hi > lo else max(abs(hi) * 0.01, 1e-6)
+    ax.set_ylim(lo - pad, hi + pad)
+
+
+# ---- landscape -------------------------------------------------------------------------------
+def landscape_center(c: Comparison) -> np.ndarray:
+    b = c.best
+    return np.array(b.design, float) if b is not None and b.design is not None else c.problem.initial_design.copy()
+
+
+def _feasible_objective(out) -> np.ndarray:
+    """F where feasible (IK violation and torque excess within FEASIBILITY_TOL), NaN elsewhere."""
+    F = np.asarray(out["objective"], float)[:, 0]
+    ok = ((np.asarray(out["ik_violation"])[:, 0] <= FEASIBILITY_TOL)
+          & (np.asarray(out["torque_excess"])[:, 0] <= FEASIBILITY_TOL) & np.isfinite(F))
+    return np.where(ok, F, np.nan)
+
+
+def slices(c: Comparison, n: int = N_SLICE, zoom_share: float = ZOOM_SHARE) -> list[dict]:
+    """Per design variable k, through the centre x0 (the optimum) with the others held there:
+
+    ``grid``/``F`` over the whole bound [l_k, u_k] and ``zoom_grid``/``zoom_F`` over
+    x0_k +- zoom_share (u_k - l_k) clipped to the bounds, x0_k itself included in both (SI);
+    F is NaN where infeasible; ``span`` = the range of the feasible F over the whole bound.
+    """
+    p = c.problem
+    x0 = landscape_center(c)
+    out = []
+    for k, v in enumerate(p.design):
+        half = zoom_share * (v.upper - v.lower)
+        full = np.union1d(np.linspace(v.lower, v.upper, n), [x0[k]])
+        zoom = np.union1d(np.linspace(max(v.lower, x0[k] - half), min(v.upper, x0[k] + half), n), [x0[k]])
+        grid = np.concatenate([full, zoom])
+        D = np.repeat(x0[None, :], grid.size, axis=0)
+        D[:, k] = grid
+        F = _feasible_objective(p.evaluate_batch(D))
+        Ff, Fz = F[:full.size], F[full.size:]
+        span = float(np.nanmax(Ff) - np.nanmin(Ff)) if np.isfinite(Ff).any() else 0.0
+        out.append({"var": v, "k": k, "grid": full, "F": Ff, "zoom_grid": zoom, "zoom_F": Fz, "span": span})
+    return out
+
+
+def important_pair(sl: list[dict]) -> tuple[int, int] | None:
+    """The two variables along which F varies most (largest feasible range on the slices)."""
+    if len(sl) < 2:
+        return None
+    order = sorted(range(len(sl)), key=lambda i: -sl[i]["span"])
+    return tuple(sorted(order[:2]))
+
+
+def _shade_runs(ax, xs, bad):
+    """Grey spans over the runs of infeasible samples; run edges halfway to the next feasible sample."""
+    k, n, first = 0, len(xs), True
+    while k < n:
+        if not bad[k]:
+            k += 1
+            continue
+        m = k
+        while m + 1 < n and bad[m + 1]:
+            m += 1
+        lo = xs[0] if k == 0 else 0.5 * (xs[k - 1] + xs[k])
+        hi = xs[-1] if m == n - 1 else 0.5 * (xs[m] + xs[m + 1])
+        ax.axvspan(lo, hi, color=INFEASIBLE_COLOR, alpha=0.8, lw=0, label="infeasible" if first else None)
+        first = False
+        k = m + 1
+
+
+def _row_ylim(arrays):
+    """One y range for a row of slices (same objective units), padded; None without data."""
+    vals = np.concatenate([np.asarray(a, float).ravel() for a in arrays])
+    vals = vals[np.isfinite(vals)]
+    if not vals.size:
+        return None
+    lo, hi = float(vals.min()), float(vals.max())
+    pad = 0.06 * (hi - lo) if hi > lo else max(1e-3 * abs(hi), 1e-9)
+    return lo - pad, hi + pad
+
+
+def landscape_1d_figure(c: Comparison, sl: list[dict]) -> Figure:
+    """Top row: each slice over the whole bound; bottom row: zoomed around the optimum."""
+    p = c.problem
+    x0 = landscape_center(c)
+    F_star = c.F_best
+    fig = Figure(figsize=(4.3 * len(sl), 7.0), layout="constrained")
+    for row, (gkey, fkey) in enumerate((("grid", "F"), ("zoom_grid", "zoom_F"))):
+        ylim = _row_ylim([s[fkey] for s in sl] + [np.array([F_star if F_star is not None else np.nan])])
+        for i, s in enumerate(sl):
+            v = s["var"]
+            ax = fig.add_subplot(2, len(sl), row * len(sl) + i + 1)
+            xs = np.array([v.to_file_units(g) for g in s[gkey]])
+            F = s[fkey]
+            bad = ~np.isfinite(F)
+            _shade_runs(ax, xs, bad)
+            ax.plot(xs, F, color="tab:blue", lw=1.5, label="F along the slice")
+            ax.axvline(v.to_file_units(x0[s["k"]]), color="k", ls="--", lw=0.9)
+            if F_star is not None:
+                ax.plot(v.to_file_units(x0[s["k"]]), F_star, marker="*", ms=12, color="white", mec="k", ls="none",
+                        label="optimum F*", zorder=5, clip_on=False)
+            if row == 0:
+                ax.axvline(v.to_file_units(v.initial), color="0.45", ls=":", lw=1.2, label="initial")
+            if not np.isfinite(F).any():
+                ax.text(0.5, 0.5, "infeasible except at the optimum" if F_star is not None else "infeasible",
+                        transform=ax.transAxes, ha="center", va="center", fontsize=8,
+                        bbox=dict(fc="white", ec="0.6", boxstyle="round,pad=0.3"))
+            ax.set_xlabel(f"{v.name} [{v.unit}]")
+            ax.set_ylabel(_flabel(p) if i == 0 else "")
+            zoom = f" (zoom: ±{100 * ZOOM_SHARE:g} % of its range)" if row == 1 else " (whole bound)"
+            ax.set_title(f"along {v.name}{zoom}", fontsize=9)
+            ax.grid(True, lw=0.3, alpha=0.5)
+            ax.ticklabel_format(axis="y", useOffset=False)
+            ax.xaxis.set_major_locator(MaxNLocator(5))
+            ax.set_xlim(xs[0], xs[-1])
+            if ylim is not None:
+                ax.set_ylim(*ylim)
+            if i == 0 and row == 0:
+                ax.legend(fontsize=7, framealpha=0.9)
+    fig.suptitle(f"{p.name}: objective along each design variable through the optimum, the others held there",
+                 fontsize=11)
+    return fig
+
+
+def landscape_2d_figure(c: Comparison, pair: tuple[int, int], n: int = N_CONTOUR) -> Figure:
+    p = c.problem
+    i, j = pair
+    vi, vj = p.design[i], p.design[j]
+    x0 = landscape_center(c)
+    gi, gj = np.linspace(vi.lower, vi.upper, n), np.linspace(vj.lower, vj.upper, n)
+    Gi, Gj = np.meshgrid(gi, gj)
+    D = np.repeat(x0[None, :], Gi.size, axis=0)
+    D[:, i], D[:, j] = Gi.ravel(), Gj.ravel()
+    F = _feasible_objective(p.evaluate_batch(D)).reshape(Gi.shape)
+    Xi = np.vectorize(vi.to_file_units)(Gi)
+    Xj = np.vectorize(vj.to_file_units)(Gj)
+    fig = Figure(figsize=(7.4, 5.6), layout="constrained")
+    ax = fig.add_subplot()
+    bad = ~np.isfinite(F)
+    if bad.any():
+        ax.contourf(Xi, Xj, bad.astype(float), levels=[0.5, 1.5], colors=[INFEASIBLE_COLOR], hatches=["//"])
+    if np.isfinite(F).any():
+        cs = ax.contourf(Xi, Xj, np.ma.masked_invalid(F), levels=20, cmap="viridis")
+        ax.contour(Xi, Xj, np.ma.masked_invalid(F), levels=cs.levels[::2], colors="k", linewidths=0.35, alpha=0.6)
+        cb = fig.colorbar(cs, ax=ax)
+        cb.set_label(_flabel(p))
+    handles = [Patch(facecolor=INFEASIBLE_COLOR, hatch="//", label="infeasible (IK fails or torque over limit)")]
+    (h,) = ax.plot(vi.to_file_units(x0[i]), vj.to_file_units(x0[j]), marker="*", ms=16, color="white", mec="k",
+                   ls="none", label="optimum F*", clip_on=False, zorder=5)
+    handles.append(h)
+    (h,) = ax.plot(vi.to_file_units(vi.initial), vj.to_file_units(vj.initial), marker="o", ms=8, color="0.5", mec="k",
+                   ls="none", label="initial posture", clip_on=False, zorder=6)
+    handles.append(h)
+    markers = "sD^vP"
+    for k, r in enumerate(x for x in c.results if x.design is not None):
+        (h,) = ax.plot(vi.to_file_units(r.design[i]), vj.to_file_units(r.design[j]), marker=markers[k % len(markers)],
+                       ms=7, mfc="none", mec=solver_color(c, r), mew=1.6, ls="none", label=f"{r.solver}", clip_on=False,
+                       zorder=8)
+        handles.append(h)
+    others = [v.name for m, v in enumerate(p.design) if m not in pair]
+    held = f", {', '.join(others)} held at the optimum" if others else ""
+    ax.set_xlabel(f"{vi.name} [{vi.unit}]")
+    ax.set_ylabel(f"{vj.name} [{vj.unit}]")
+    ax.set_title(f"{p.name}: objective over ({vi.name}, {vj.name}){held}\n(solver answers projected onto this plane)",
+                 fontsize=9)
+    ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, framealpha=0.9)
+    return fig

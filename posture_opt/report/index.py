@@ -1,0 +1,110 @@
+"""The index of ``posture-opt reproduce``: the three case reports linked and summarized beside
+the paper's Tables 6-8 (index.md and a self-contained index.html)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..model.objectives import METRIC_NAMES
+from . import html, markdown, tables
+from .compare import Comparison
+from .doc import Bullets, Document, Heading, Para, Table
+from .paper import PRINTED_DECIMALS, units
+
+DASH = tables.DASH
+
+
+def solver_names(comparisons) -> list[str]:
+    names = []
+    for c in comparisons:
+        for r in c.results:
+            if r.solver not in names:
+                names.append(r.solver)
+    return names
+
+
+def cases_table(cases) -> Table:
+    rows = []
+    for name, c in cases:
+        p = c.problem
+        pc = c.paper
+        b = c.best
+        u = units(p)
+        paper_F = f"{pc.F_paper:.6f} ± {pc.F_uncertainty:.1g}" if pc and pc.F_paper is not None else DASH
+        rows.append((f"[{name}]({name}/report.md)", f"{p.objective.sense} {p.objective.name}" + (f" [{u}]" if u else ""),
+                     tables.fnum(c.F_initial, 6), paper_F, tables.fnum(c.F_best, 6),
+                     f"{b.solver} ({'certified' if c.best_certified else 'not certified'})" if b else DASH))
+    return Table(("Case", "Objective F", "F initial (A)", "F of the paper's GA (from its metrics)", "F* here",
+                  "F* from"), tuple(rows), "llrrrl", "The three cases: initial posture, the paper's answer, the optimum here",
+                 key="cases")
+
+
+def metrics_table(cases) -> Table:
+    """Per case, the four metrics of Tables 6-8 and F: initial, the paper's GA, each solver."""
+    names = solver_names([c for _, c in cases])
+    rows = []
+    for name, c in cases:
+        pc = c.paper
+        by_solver = {r.solver: r for r in c.results}
+        for i, m in enumerate(METRIC_NAMES):
+            row = [name, tables.METRIC_LABELS[m], tables.fnum(c.initial["metrics"][i])]
+            row.append(tables.fnum(pc.metrics[m], PRINTED_DECIMALS[m]) if pc and m in pc.metrics else DASH)
+            for s in names:
+                r = by_solver.get(s)
+                row.append(tables.fnum(r.metrics[i]) if r is not None and r.metrics is not None else DASH)
+            rows.append(tuple(row))
+        row = [name, f"F = {c.problem.objective.name}", tables.fnum(c.F_initial, 6),
+               f"{pc.F_paper:.6f}" if pc and pc.F_paper is not None else DASH]
+        for s in names:
+            r = by_solver.get(s)
+            row.append(tables.fnum(r.objective_value, 6) if r is not None else DASH)
+        rows.append(tuple(row))
+    headers = ("Case", "Item", "Initial posture (A)", "Paper's GA (B, published)") + tuple(f"{s} (B)" for s in names)
+    return Table(headers, tuple(rows), "ll" + "r" * (len(headers) - 2),
+                 "Beside the paper's Tables 6-8: the result posture of each solver here against the paper's",
+                 key="metrics")
+
+
+def solvers_table(cases) -> Table:
+    rows = []
+    for name, c in cases:
+        for r, (g, share) in zip(c.results, c.gaps):
+            rows.append((name, r.solver, r.status, tables.fnum(r.objective_value, 6), tables.fsig(g),
+                         tables.fsig(None if share is None else 100 * share), tables.fnum(r.wall_time_s, 3),
+                         str(r.evaluations)))
+    return Table(("Case", "Solver", "Status", "F", "Gap F* - F", "Share of possible improvement missed [%]",
+                  "Wall time [s]", "Evaluations"), tuple(rows), "lll" + "r" * 5,
+                 "Every solver on every case: optimality gap against the certified optimum", key="solvers")
+
+
+def build_index(cases, wall_time_s: float, seed, trajectory_note: str = "") -> Document:
+    """cases: [(folder name, Comparison)] in order."""
+    doc = Document("Reproducing Choi & Hong (2008): whole-body pushing posture of an 18-DOF humanoid")
+    first: Comparison = cases[0][1]
+    v = first.versions
+    doc.add(Para("`posture-opt reproduce` ran the paper's three cases (problems/paper-case1..3.yaml) with every "
+                 "solver profile: the paper's simple GA, a tuned GA, IPOPT and the certifying grid, "
+                 f"seed {seed}, in {wall_time_s:.1f} s (casadi {v.get('casadi')}, deap {v.get('deap')}, "
+                 f"ipopt {v.get('ipopt')}). Each case has its own report: "
+                 + ", ".join(f"[{n}]({n}/report.md)" for n, _ in cases) + "."))
+    doc.add(Heading("The cases"), cases_table(cases))
+    doc.add(Heading("Against the paper"),
+            Para("The paper prints four metrics of its GA's posture, not the pose, so its objective is recovered from "
+                 "them (exactly, by identities of the metrics; ± from the paper's rounding)."),
+            Bullets(tuple(f"**{n}**: {c.paper.verdict}" for n, c in cases if c.paper is not None)))
+    doc.add(metrics_table(cases))
+    doc.add(Heading("Solvers"), solvers_table(cases))
+    notes = [f"{n}: {x}" for n, c in cases for x in c.notes]
+    if notes:
+        doc.add(Bullets(tuple(notes)))
+    doc.add(Heading("Trajectory (case 3)"), Para(trajectory_note or "Not written."))
+    return doc
+
+
+def write_index(folder, cases, wall_time_s: float, seed, trajectory_note: str = "") -> dict:
+    folder = Path(folder)
+    doc = build_index(cases, wall_time_s, seed, trajectory_note)
+    paths = {"md": folder / "index.md", "html": folder / "index.html"}
+    paths["md"].write_text(markdown.render(doc), encoding="utf-8")
+    paths["html"].write_text(html.render(doc, folder), encoding="utf-8")
+    return paths

@@ -1,0 +1,383 @@
+"""Comparison reports: sections, valid figures, JSON = tables, failed solvers, atomic writing,
+the paper's objective recovered from its metrics, and ``reproduce`` on small profiles.
+
+Small solver profiles (a few GA generations, a coarse grid, one IPOPT start) keep this file fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from posture_opt.backends import ga as ga_backend
+from posture_opt.commands import compare as compare_cmd
+from posture_opt.commands import reproduce as reproduce_cmd
+from posture_opt.errors import InputError
+from posture_opt.problem import load_problem
+from posture_opt.report import figures as figs
+from posture_opt.report.atomic import MARKER
+from posture_opt.report.case import SECTION_TITLES
+from posture_opt.report.markdown import parse_tables
+from posture_opt.report.paper import objective_from_metrics
+from posture_opt.report.tables import METRIC_LABELS
+from posture_opt.summary import metrics_dict
+
+ROOT = Path(__file__).resolve().parents[1]
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+SMALL_PROFILES = {
+    "ga-small": """name: ga-small
+backend: ga
+options: {population: 16, generations: 6, coding: real, selection: tournament, crossover: sbx,
+          mutation: polynomial, mutation_probability: 0.34, fitness: feasibility_first, elitism: elites,
+          n_elites: 2, progress: false}
+""",
+    "ga-broken": """name: ga-broken
+backend: ga
+options: {population: 4, generations: 1, progress: false}
+""",
+    "grid-small": """name: grid-small
+backend: grid
+options: {resolution: 9, top_k: 2, iterations: 25}
+""",
+    "ipopt-small": """name: ipopt-small
+backend: ipopt
+options: {n_starts: 1}
+""",
+}
+
+
+def write_profiles(folder: Path, names=SMALL_PROFILES, rename=None) -> list[Path]:
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name in names:
+        out = folder / f"{(rename or {}).get(name, name)}.yaml"
+        out.write_text(SMALL_PROFILES[name].replace(f"name: {name}", f"name: {out.stem}"), encoding="utf-8")
+        paths.append(out)
+    return paths
+
+
+def breaking(original):
+    """A GA solve where the profile named ga-broken raises (a backend bug); the others run."""
+
+    def solve(problem, profile, seed):
+        if profile.name == "ga-broken":
+            raise RuntimeError("simulated backend failure")
+        return original(problem, profile, seed)
+
+    return solve
+
+
+def compare_args(problem, solvers, out, seed=0):
+    return argparse.Namespace(problem=str(problem), solver=[str(s) for s in solvers], out=str(out), seed=seed)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    """One compare run on case 3 with four small profiles, one of them failing."""
+    mp = pytest.MonkeyPatch()
+    mp.setattr(ga_backend, "solve", breaking(ga_backend.solve))
+    tmp = tmp_path_factory.mktemp("report")
+    solvers = write_profiles(tmp / "solvers")
+    out = tmp / "out"
+    code = compare_cmd.run(compare_args(ROOT / "problems" / "paper-case3.yaml", solvers, out))
+    mp.undo()
+    return {"out": out, "code": code, "solvers": solvers, "md": (out / "report.md").read_text(),
+            "html": (out / "report.html").read_text(), "json": json.loads((out / "results.json").read_text())}
+
+
+# ---- contents ---------------------------------------------------------------------------------
+def test_exit_status_and_files(report):
+    assert report["code"] == 0
+    names = {p.name for p in report["out"].iterdir()}
+    assert {"report.md", "report.html", "results.json", "figures", MARKER} <= names
+
+
+@pytest.mark.parametrize("section", SECTION_TITLES)
+def test_sections_in_markdown_and_html(report, section):
+    assert f"\n## {section}\n" in report["md"]
+    assert f">{section}</h2>" in report["html"]
+
+
+def test_versions_stated(report):
+    v = report["json"]["versions"]
+    for lib in ("casadi", "deap", "ipopt"):
+        assert v[lib] and v[lib] != "not installed"
+        assert f"{lib} {v[lib]}" in report["md"]
+
+
+FIGURES = ("posture", "torque_ratio", "convergence", "landscape_1d", "landscape_2d")
+
+
+@pytest.mark.parametrize("stem", FIGURES)
+def test_figures_valid_png_and_svg(report, stem):
+    png = report["out"] / "figures" / f"{stem}.png"
+    svg = report["out"] / "figures" / f"{stem}.svg"
+    data = png.read_bytes()
+    assert data[:8] == PNG_SIGNATURE and len(data) > 1000
+    root = ET.parse(svg).getroot()
+    assert root.tag.endswith("svg")
+    assert f"figures/{stem}.png" in report["md"]
+
+
+def test_html_self_contained(report):
+    html = report["html"]
+    n_img = html.count("<img ")
+    assert n_img == len(FIGURES)
+    assert html.count('src="data:image/png;base64,') == n_img
+    assert "<link" not in html and "<script" not in html
+
+
+def _tables(md):
+    return {t["caption"]: t for t in parse_tables(md)}
+
+
+def _table(md, prefix):
+    hits = [t for cap, t in _tables(md).items() if cap.startswith(prefix)]
+    assert len(hits) == 1, (prefix, list(_tables(md)))
+    return hits[0]
+
+
+def _num(cell):
+    return None if cell == "—" else float(cell)
+
+
+def test_summary_table_equals_json(report):
+    t = _table(report["md"], "Every solver on")
+    rows = {r[0]: dict(zip(t["headers"], r)) for r in t["rows"]}
+    results = report["json"]["results"]
+    assert len(results) == 4
+    for res in results:
+        row = rows[res["solver"]]
+        assert row["Status"] == res["status"]
+        assert row["Evaluations"] == str(res["evaluations"])
+        if res["objective"]["value"] is None:
+            assert row["F"] == "—"
+            continue
+        assert _num(row["F"]) == pytest.approx(res["objective"]["value"], abs=5e-7)
+        for key, value in res["design"].items():
+            col = {"Px": "Px [m]", "Pz": "Pz [m]", "Ry_deg": "Ry [deg]"}[key]
+            assert _num(row[col]) == pytest.approx(value, abs=5e-4 if key == "Ry_deg" else 5e-6)
+    init = report["json"]["initial"]
+    assert _num(rows["initial posture (A)"]["F"]) == pytest.approx(init["objective"], abs=5e-7)
+
+
+def test_solver_tables_equal_json(report):
+    js = report["json"]
+    for k, res in enumerate(js["results"]):
+        t = _table(report["md"], f"{res['solver']} ({res['backend']}): initial posture against")
+        rows = {r[0]: r for r in t["rows"]}
+        for name, label in METRIC_LABELS.items():
+            row = rows[label]
+            assert _num(row[1]) == pytest.approx(js["initial"]["metrics"][name], abs=5e-5)
+            if res["metrics"] is None:
+                assert row[2] == "—"
+            else:
+                assert _num(row[2]) == pytest.approx(res["metrics"][name], abs=5e-5)
+                assert _num(row[3]) == pytest.approx(res["metrics"][name] - js["initial"]["metrics"][name], abs=1e-4)
+        paper_col = t["headers"][-1]
+        assert "Paper" in paper_col and "Table 8" in paper_col
+        assert rows[METRIC_LABELS["min_remaining_torque_Nm"]][-1] == "57.47"
+
+
+def test_gap_table_equals_json(report):
+    js = report["json"]
+    t = _table(report["md"], "Optimality gap against")
+    rows = {r[0]: r for r in t["rows"]}
+    F_star = js["comparison"]["best_value"]
+    F_init = js["comparison"]["initial_value"]
+    assert js["comparison"]["best_certified"] is True
+    assert js["comparison"]["best_backend"] in ("grid", "ipopt")
+    for g in js["comparison"]["gaps"]:
+        row = rows[g["solver"]]
+        res = next(r for r in js["results"] if r["solver"] == g["solver"])
+        if g["gap_objective_units"] is None:
+            assert row[3] == "—" and row[4] == "—"
+            continue
+        F = res["objective"]["value"]
+        # maximize: gap = F* - F; share = (F* - F) / (F* - F_init), an independent recomputation
+        assert g["gap_objective_units"] == pytest.approx(F_star - F, abs=1e-12)
+        assert g["gap_share"] == pytest.approx((F_star - F) / (F_star - F_init), abs=1e-12)
+        assert _num(row[3]) == pytest.approx(g["gap_objective_units"], rel=5e-3, abs=1e-12)
+        assert _num(row[4]) == pytest.approx(100 * g["gap_share"], rel=5e-3, abs=1e-12)
+
+
+def test_failed_solver_keeps_its_row(report):
+    res = next(r for r in report["json"]["results"] if r["solver"] == "ga-broken")
+    assert res["status"] == "failed" and "simulated backend failure" in res["message"]
+    assert "### ga-broken (ga): failed" in report["md"]
+    assert "reason: RuntimeError: simulated backend failure" in report["md"]
+
+
+def test_paper_sentence(report):
+    paper = report["json"]["comparison"]["paper"]
+    assert paper["objective_from_metrics"] == pytest.approx(57.47)
+    assert paper["verdict"] in report["md"]
+    assert "better" in paper["verdict"] or "agree" in paper["verdict"]
+
+
+# ---- the paper's objective from its metrics: an identity, checked at our own postures ---------
+@pytest.mark.parametrize("case", ["paper-case1", "paper-case2", "paper-case3"])
+def test_objective_from_metrics_identity(case):
+    p = load_problem(ROOT / "problems" / f"{case}.yaml")
+    rng = np.random.default_rng(3)
+    D = np.vstack([p.initial_design, rng.uniform(p.lower, p.upper, (40, p.n_design))])
+    out = p.evaluate_batch(D)
+    ok = out["ik_violation"][:, 0] == 0
+    assert ok.sum() > 10
+    for m, F in zip(out["metrics"][ok], out["objective"][ok, 0]):
+        got, unc, _ = objective_from_metrics(p.objective.name, metrics_dict(m), p.robot.n_joints)
+        assert got == pytest.approx(F, abs=1e-9)
+        assert 0 < unc < 1e-2
+
+
+# ---- atomic writing ---------------------------------------------------------------------------
+def _snapshot(folder: Path) -> dict:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.fixture
+def earlier(report, tmp_path):
+    out = tmp_path / "out"
+    shutil.copytree(report["out"], out)
+    return out, _snapshot(out)
+
+
+def _no_leftovers(parent: Path, name: str):
+    assert [p.name for p in parent.iterdir() if p.name.startswith(f".{name}.")] == []
+
+
+def test_interrupt_in_figures_keeps_earlier_report(earlier, monkeypatch):
+    out, before = earlier
+
+    def interrupt(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(figs, "torque_ratio_figure", interrupt)
+    solvers = write_profiles(out.parent / "solvers", ["ipopt-small"])
+    with pytest.raises(KeyboardInterrupt):
+        compare_cmd.run(compare_args(ROOT / "problems" / "paper-case3.yaml", solvers, out))
+    assert _snapshot(out) == before
+    _no_leftovers(out.parent, out.name)
+
+
+def test_interrupt_while_solving_keeps_earlier_report(earlier, monkeypatch):
+    out, before = earlier
+    calls = []
+
+    def interrupt(problem, profile, seed):
+        calls.append(profile.name)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(ga_backend, "solve", interrupt)
+    solvers = write_profiles(out.parent / "solvers", ["ipopt-small", "ga-small"])
+    with pytest.raises(KeyboardInterrupt):
+        compare_cmd.run(compare_args(ROOT / "problems" / "paper-case3.yaml", solvers, out))
+    assert calls == ["ga-small"]
+    assert _snapshot(out) == before
+    _no_leftovers(out.parent, out.name)
+
+
+@pytest.fixture
+def no_solving(monkeypatch):
+    import posture_opt.solve as solve_mod
+
+    calls = []
+    monkeypatch.setattr(solve_mod, "run_profile", lambda *a, **k: calls.append(a) or pytest.fail("solved"))
+    return calls
+
+
+@pytest.mark.parametrize("where", ["under-a-file", "foreign-folder", "is-a-file"])
+def test_unwritable_out_is_input_error_before_solving(tmp_path, no_solving, where):
+    blocker = tmp_path / "plain.txt"
+    blocker.write_text("x")
+    if where == "under-a-file":
+        out = blocker / "report"
+    elif where == "is-a-file":
+        out = blocker
+    else:
+        out = tmp_path / "mine"
+        out.mkdir()
+        (out / "notes.txt").write_text("keep me")
+    solvers = write_profiles(tmp_path / "solvers", ["ipopt-small"])
+    with pytest.raises(InputError) as exc:
+        compare_cmd.run(compare_args(ROOT / "problems" / "paper-case3.yaml", solvers, out))
+    assert "--out" in str(exc.value)
+    assert no_solving == []
+    assert blocker.read_text() == "x"
+    if where == "foreign-folder":
+        assert (out / "notes.txt").read_text() == "keep me"
+
+
+def test_bad_solver_file_is_input_error(tmp_path, no_solving):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: bad\nbackend: ga\noptions: {populaton: 3}\n")
+    with pytest.raises(InputError):
+        compare_cmd.run(compare_args(ROOT / "problems" / "paper-case3.yaml", [bad], tmp_path / "out"))
+    assert not (tmp_path / "out").exists()
+
+
+# ---- reproduce ---------------------------------------------------------------------------------
+def test_reproduce_on_small_profiles(tmp_path, capsys):
+    root = tmp_path / "root"
+    shutil.copytree(ROOT / "problems", root / "problems")
+    rename = {"ga-small": "sga-paper", "ipopt-small": "ipopt", "grid-small": "grid"}
+    write_profiles(root / "solvers", ["ga-small", "ipopt-small", "grid-small"], rename)
+    (root / "solvers" / "ga-tuned.yaml").write_text(
+        (root / "solvers" / "sga-paper.yaml").read_text().replace("name: sga-paper", "name: ga-tuned"))
+    out = tmp_path / "paper"
+    code = reproduce_cmd.run(argparse.Namespace(out=str(out), seed=0, root=str(root)))
+    assert code == 0
+    index = (out / "index.md").read_text()
+    for case in ("case1", "case2", "case3"):
+        assert f"[{case}]({case}/report.md)" in index
+        assert (out / case / "report.html").exists() and (out / case / "results.json").exists()
+    html = (out / "index.html").read_text()
+    assert 'href="case1/report.html"' in html
+    t = _table(index, "Beside the paper's Tables 6-8")
+    assert t["headers"][3].startswith("Paper's GA")
+    paper_sums = [r[3] for r in t["rows"] if r[1] == METRIC_LABELS["sum_torque_Nm"]]
+    assert paper_sums == ["114.4241", "115.1658", "135.5673"]
+    # the index's solver columns are the case reports' numbers
+    for case in ("case1", "case2", "case3"):
+        js = json.loads((out / case / "results.json").read_text())
+        for res in js["results"]:
+            row = next(r for r in t["rows"] if r[0] == case and r[1].startswith("F = "))
+            col = t["headers"].index(f"{res['solver']} (B)")
+            assert float(row[col]) == pytest.approx(res["objective"]["value"], abs=5e-7)
+    assert "## Trajectory (case 3)" in index
+    printed = capsys.readouterr().out
+    assert "case3" in printed and "sga-paper" in printed and "gap share" in printed
+
+
+def test_reproduce_missing_files_is_input_error(tmp_path, no_solving):
+    with pytest.raises(InputError):
+        reproduce_cmd.run(argparse.Namespace(out=str(tmp_path / "o"), seed=0, root=str(tmp_path)))
+
+
+def test_gap_sense_for_minimize():
+    """Case 2 minimizes: a worse (larger) F has a positive gap and share."""
+    from posture_opt.backends.base import Profile, make_result
+    from posture_opt.report.compare import build_comparison
+
+    p = load_problem(ROOT / "problems" / "paper-case2.yaml")
+    prof = lambda n, b: Profile(n, b, "", None)  # noqa: E731
+    d_good = np.array([0.11149, 0.66778, math.radians(-15.0)])
+    d_mid = np.array([0.1, 0.7, math.radians(-5.0)])
+    rs = [make_result(p, prof("grid", "grid"), design=d_good, status="optimal", raw_status="", wall_time_s=0,
+                      evaluations=1, seed=0),
+          make_result(p, prof("ga", "ga"), design=d_mid, status="feasible", raw_status="", wall_time_s=0,
+                      evaluations=1, seed=0)]
+    c = build_comparison(p, rs, 0)
+    F0, F1, Fi = rs[0].objective_value, rs[1].objective_value, c.F_initial
+    assert F1 > F0 and Fi > F1
+    g, share = c.gaps[1]
+    assert g == pytest.approx(F1 - F0) and g > 0
+    assert share == pytest.approx((F0 - F1) / (F0 - Fi)) and 0 < share < 1
