@@ -64,6 +64,19 @@ class ContactTarget:
 
 
 @dataclass(frozen=True)
+class StaticsSettings:
+    """The problem file's ``statics:`` block, SI: body weight mg [N] at the COG (None when not
+    given), the unit direction the robot pushes (world), the push size [N] for distribution
+    programs and reports (None: that of the fixed palm forces), cones, torsion bound."""
+
+    weight_N: float | None
+    push_direction: tuple[float, float, float]
+    push_force_N: float | None
+    friction_cone: str  # "pyramid" | "soc"
+    torsion: bool
+
+
+@dataclass(frozen=True)
 class Objective:
     kind: ObjectiveKind
 
@@ -89,6 +102,25 @@ class PostureProblem:
     constraints: tuple[str, ...]
     reference: object | None
     functions: dict = field(repr=False, compare=False)
+    forces: str = "fixed"  # "fixed" (the contacts' force_N, the paper's) | "equilibrium"
+    statics: StaticsSettings | None = None
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)  # the statics evaluator
+
+    @property
+    def weight_N(self) -> float | None:
+        """Body weight [N] from the statics block, or None."""
+        return None if self.statics is None else self.statics.weight_N
+
+    @property
+    def statics_objective(self) -> bool:
+        return self.objective is not None and self.objective.kind.statics
+
+    def _push_objective(self):
+        if "push" not in self._cache:
+            from .statics.design import PushObjective
+
+            self._cache["push"] = PushObjective(self)
+        return self._cache["push"]
 
     # ---- design <-> pose -------------------------------------------------------------------
     @property
@@ -133,12 +165,24 @@ class PostureProblem:
     def evaluate(self, design) -> dict:
         """One design (n_design,): every output of the ``evaluate`` Function as numpy."""
         out = self.functions["evaluate"].call({"design": np.asarray(design, float)})
-        return {k: np.array(v).ravel() for k, v in out.items()}
+        out = {k: np.array(v).ravel() for k, v in out.items()}
+        if self.statics_objective:
+            b = self._push_objective().fill({k: v[None, :] for k, v in out.items()}, out["ik_violation"] <= 0)
+            out = {k: v[0] for k, v in b.items()}
+        return out
 
     def evaluate_q(self, design, q) -> dict:
         """Torques, metrics, objective and closure residual at (design, q), without the IK."""
         out = self.functions["evaluate_q"].call({"design": np.asarray(design, float), "q": np.asarray(q, float)})
-        return {k: np.array(v).ravel() for k, v in out.items()}
+        out = {k: np.array(v).ravel() for k, v in out.items()}
+        if self.statics_objective:  # the largest push at (pose, q), whatever the closure residual
+            r = self._push_objective().at(out["pose"], np.asarray(q, float))
+            tau = r["tau_Nm"]
+            out.update(objective=np.array([r["objective"]]), tau_Nm=tau, torque_excess=np.array([r["violation"]]),
+                       statics_violation=np.array([r["violation"]]),
+                       metrics=np.array(self.functions["metrics"](tau)).ravel() if np.all(np.isfinite(tau))
+                       else np.full(len(METRIC_NAMES), np.nan))
+        return out
 
     def evaluate_batch(self, designs) -> dict:
         """A batch (N, n_design): outputs stacked as (N, ...) arrays, one mapped call."""
@@ -146,7 +190,10 @@ class PostureProblem:
         n = D.shape[0]
         fm = _mapped(self.functions["evaluate"], n)
         out = fm.call({"design": D.T})
-        return {k: np.array(v).T for k, v in out.items()}
+        out = {k: np.array(v).T for k, v in out.items()}
+        if self.statics_objective:  # one re-solve of the parametrized statics program per design
+            out = self._push_objective().fill(out, out["ik_violation"][:, 0] <= 0)
+        return out
 
 
 @lru_cache(maxsize=64)
@@ -194,14 +241,15 @@ def load_problem(path) -> PostureProblem:
             raise doc.error(("contacts",), f"a target for every contact of the robot {contact_names}",
                             f"none for '{c.name}'")
         t = spec.contacts[c.name]
-        if t.force_N is None:
+        if t.force_N is None and spec.forces == "fixed":
             raise doc.error(("contacts", c.name, "force_N"), "a force [N] (forces are fixed)", "nothing")
         rpy = np.radians(np.array(t.rpy_deg, float))
         if abs(rpy[0]) > 1e-12 or abs(rpy[2]) > 1e-12:
             raise doc.error(("contacts", c.name, "rpy_deg"), "a pitch-only orientation [0, pitch, 0]",
                             str(list(t.rpy_deg)))
         targets.append(ContactTarget(c.name, np.array(t.position_m, float), rpy,
-                                     np.array(spatial.euler_xyz(*rpy)).astype(float), np.array(t.force_N, float),
+                                     np.array(spatial.euler_xyz(*rpy)).astype(float),
+                                     np.array(t.force_N if t.force_N is not None else (0.0, 0.0, 0.0), float),
                                      np.array(t.moment_Nm, float), t.friction_coefficient))
 
     objective = None
@@ -212,11 +260,34 @@ def load_problem(path) -> PostureProblem:
         if spec.objective.sense is not None and spec.objective.sense != kind.sense:
             raise doc.error(("objective", "sense"), f"'{kind.sense}' for {kind.name}", f"'{spec.objective.sense}'")
         objective = Objective(kind)
+    statics = _statics_settings(doc, spec, objective)
 
     functions = build_functions(robot, plans, tuple(design), fixed, tuple(targets), objective)
     prob = PostureProblem(spec.name, Path(path), spec.description, robot, tuple(design), fixed, tuple(targets),
-                          objective, tuple(spec.constraints), spec.reference, functions)
+                          objective, tuple(spec.constraints), spec.reference, functions, spec.forces, statics)
+    if prob.statics_objective:
+        prob._push_objective()  # builds the statics program now: its InputErrors belong to loading
     return prob
+
+
+def _statics_settings(doc, spec, objective) -> StaticsSettings | None:
+    """The statics block, checked against ``forces`` and the objective (InputError with lines)."""
+    st = spec.statics
+    if spec.forces == "equilibrium" and (st is None or st.weight_N is None):
+        line = doc.line(("statics", "weight_N")) if st is not None else doc.line(("forces",))
+        raise InputError(str(doc.path), "statics.weight_N", "the body weight [N] at the COG (required by "
+                         "forces: equilibrium)", "nothing", line)
+    if objective is not None and objective.kind.statics and spec.forces != "equilibrium":
+        raise doc.error(("objective", "kind"), f"forces: equilibrium for {objective.name} (the push needs "
+                        "contact forces solved from statics)", f"forces: {spec.forces}")
+    if objective is not None and not objective.kind.statics and spec.forces == "equilibrium":
+        raise doc.error(("objective", "kind"), "max_push_force under forces: equilibrium (torque objectives "
+                        "use the fixed forces)", f"'{objective.name}'")
+    if st is None:
+        return None
+    d = np.array(st.push.direction, float)
+    return StaticsSettings(st.weight_N, tuple(float(x) for x in d / np.linalg.norm(d)), st.push.force_N,
+                           st.friction_cone, bool(st.torsion))
 
 
 def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective) -> dict:
@@ -246,6 +317,9 @@ def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective)
     tau_fixed = ca.substitute(tau_map, ca.vec(W), ca.vec(W_fixed))
     fns["torques"] = ca.Function("torques", [pose, q], [tau_fixed], ["pose", "q"], ["tau_Nm"])
     fns["closure"] = ca.Function("closure", [pose, q], [closure], ["pose", "q"], ["residual"])
+    tau_sym = ca.SX.sym("tau", n)
+    fns["metrics"] = ca.Function("metrics", [tau_sym], [metrics(tau_sym, ca.DM(robot.torque_max_Nm))], ["tau_Nm"],
+                                 ["metrics"])
 
     target_map = {t.name: (t.position_m, float(t.rpy_rad[1])) for t in targets}
     q_ik, margin, lateral, excess = ik_mod.planar_ik(robot, plans, pose, target_map)
@@ -263,7 +337,8 @@ def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective)
     ik_violation = (ca.sum1(ca.fmax(0, -margin_d)) + ca.sum1(ca.fmax(0, ca.fabs(lateral_d) - IK_TOL_M))
                     + ca.sum1(ca.fmax(0, excess_d)))
     torque_excess = ca.sum1(ca.fmax(0, ca.fabs(tau_d) / tau_max - 1))
-    obj = objective.kind.expr(tau_d, tau_max, EXACT) if objective is not None else ca.SX(np.nan)
+    has_expr = objective is not None and objective.kind.expr is not None  # a statics kind: filled in later
+    obj = objective.kind.expr(tau_d, tau_max, EXACT) if has_expr else ca.SX(np.nan)
     fns["evaluate"] = ca.Function(
         "evaluate", [d], [pose_d, q_d, tau_d, metrics(tau_d, tau_max), obj, margin_d, lateral_d, excess_d,
                           ik_violation, torque_excess],
@@ -273,7 +348,7 @@ def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective)
     # the same quantities from an explicit joint vector (IPOPT's answer, trajectories): no IK
     q_in = ca.SX.sym("q", n)
     tau_q = fns["torques"](pose_d, q_in)
-    obj_q = objective.kind.expr(tau_q, tau_max, EXACT) if objective is not None else ca.SX(np.nan)
+    obj_q = objective.kind.expr(tau_q, tau_max, EXACT) if has_expr else ca.SX(np.nan)
     fns["evaluate_q"] = ca.Function(
         "evaluate_q", [d, q_in], [pose_d, tau_q, metrics(tau_q, tau_max), obj_q, fns["closure"](pose_d, q_in),
                                   ca.sum1(ca.fmax(0, ca.fabs(tau_q) / tau_max - 1))],

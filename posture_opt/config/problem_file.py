@@ -1,6 +1,9 @@
 """The problem file: robot, contacts and forces, body-pose design variables, objective,
 constraints, and the paper's published numbers. Nothing about solvers lives here.
 
+``forces: fixed | equilibrium`` and the ``statics:`` block (weight, push, cones) select the
+contact-force model (posture_opt/statics/).
+
 Units in the file: lengths in m, angles in deg (``unit`` says which, and must match the pose
 component); inside the package everything is SI with angles in rad.
 """
@@ -72,6 +75,32 @@ class ContactTargetSpec(Strict):
         return v
 
 
+class PushSpec(Strict):
+    """The push the robot exerts on the object: the direction it pushes (world, any length but
+    zero; normalized inside) and, for distribution programs and reports, its size [N]."""
+
+    direction: Vec3 = (1.0, 0.0, 0.0)
+    force_N: float | None = Field(None, ge=0)
+
+    @field_validator("direction")
+    @classmethod
+    def _nonzero(cls, v):
+        if sum(x * x for x in v) ** 0.5 < 1e-12:
+            raise ValueError(f"a push direction of non-zero length (found {list(v)})")
+        return v
+
+
+class StaticsFileSpec(Strict):
+    """Whole-body statics settings (posture_opt/statics/): the weight at the COG [N], the push,
+    the friction-cone model and whether the soles' torsion is bounded. Required content when
+    ``forces: equilibrium`` (weight_N); optional, for reporting, when forces are fixed."""
+
+    weight_N: float | None = Field(None, gt=0)
+    push: PushSpec = Field(default_factory=PushSpec)
+    friction_cone: Literal["pyramid", "soc"] = "pyramid"
+    torsion: bool = True
+
+
 class ObjectiveSpec(Strict):
     kind: str
     sense: Literal["minimize", "maximize"] | None = None
@@ -95,6 +124,10 @@ class ProblemFile(Strict):
     robot: str
     body_pose: BodyPoseSpec
     contacts: dict[str, ContactTargetSpec] = Field(min_length=1)
+    # fixed: the contacts' force_N (the paper's); equilibrium: contact wrenches solved from
+    # whole-body statics (the statics block), per design, by the objective that needs them
+    forces: Literal["fixed", "equilibrium"] = "fixed"
+    statics: StaticsFileSpec | None = None
     objective: ObjectiveSpec | None = None
     constraints: list[Literal["torque_limits", "ik_exists"]] = Field(default_factory=lambda: ["torque_limits", "ik_exists"])
     reference: ReferenceSpec | None = None

@@ -15,6 +15,13 @@ Objective kinds (each one expression and a sense; adding a kind touches no solve
     sum_torque_ratio          minimize  sum x_i
     sum_torque                minimize  sum |tau_i|
 
+Special (statics) kinds have no torque expression (``expr`` is None, ``statics`` True): their
+value at a posture is the optimum of a convex program over the contact wrenches, solved by
+posture_opt/statics/ (``problem.evaluate*`` fill it in); only valid with ``forces: equilibrium``:
+
+    max_push_force            maximize  P* = max { -d . sum_palms f_c : balance, friction, CoP,
+                                                   |tau| <= tau_max }  [N]   (issue 6)
+
 Expressions take an ``ops`` object with ``abs`` and ``min`` so that a backend can substitute
 smooth forms (IPOPT: smoothed absolute value, epigraph for the min); :data:`EXACT` is the plain
 non-smooth algebra every result is recomputed with.
@@ -56,8 +63,9 @@ def metrics(tau, tau_max, ops=EXACT):
 class ObjectiveKind:
     name: str
     sense: str  # "minimize" | "maximize"
-    expr: Callable  # (tau, tau_max, ops) -> scalar SX
+    expr: Callable | None  # (tau, tau_max, ops) -> scalar SX; None for a statics kind
     description: str
+    statics: bool = False  # the value comes from the statics program, not from the torques
 
 
 def _ratio(tau, tau_max, ops):
@@ -90,5 +98,8 @@ OBJECTIVES = {
         ObjectiveKind("sum_torque_ratio", "minimize", lambda t, tm, ops: ca.sum1(_ratio(t, tm, ops)),
                       "sum of torque ratios"),
         ObjectiveKind("sum_torque", "minimize", lambda t, tm, ops: ca.sum1(ops.abs(t)), "sum of |torque| [Nm]"),
+        ObjectiveKind("max_push_force", "maximize", None,
+                      "largest push along the statics direction within balance, friction, CoP and torque "
+                      "limits [N] (forces: equilibrium)", statics=True),
     )
 }

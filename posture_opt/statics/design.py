@@ -1,0 +1,100 @@
+"""The statics objective of a design: the largest push at each posture, for ``evaluate*``.
+
+For a problem with ``forces: equilibrium`` and the objective kind ``max_push_force``
+(posture_opt/model/objectives.py), the objective at a posture (pose, q) is
+
+    P*(pose, q) = max { -d . sum_palms f_c : W balances the weight mg at the COG, friction,
+                        unilateral normals, CoP in the soles, |tau(W)| <= tau_max }   [N]
+
+(the ``max_push`` program of equilibrium.py, parametrized once, one re-solve per posture), and
+the joint torques reported are those of the maximizing wrenches, tau = sum_c J_c^T w_c.
+
+Feasibility is read by every backend from ``torque_excess`` (0 = feasible), so under
+equilibrium ``torque_excess`` holds the STATICS violation ``v`` (also returned as
+``statics_violation``), dimensionless, >= 0:
+
+    v = 0                     P* >= 0: the posture holds some push >= 0
+    v = -P* / mg              P* < 0: it can only hold a pull
+    v = max_i |tau_i|/tau_max_i - 1 of the least-loading balance at P = 0 without torque limits,
+                              when the program is infeasible but balance without the limits is not
+    v = 1                     when no wrenches within friction and the feet balance it at all
+    v = inf                   a solver status other than optimal/infeasible (objective NaN)
+
+The objective is NaN wherever P* is not a number (IK failure, infeasible, solver failure).
+IK-failing rows keep their ``ik_violation``; their torques are NaN and their torque_excess 0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .contacts import PostureData, statics_spec
+from .equilibrium import Statics
+
+NO_BALANCE_VIOLATION = 1.0
+
+
+class PushObjective:
+    """The largest-push evaluator of one problem (built once, cached by the problem)."""
+
+    def __init__(self, problem):
+        s = problem.statics
+        self.spec = statics_spec(problem, s.friction_cone, s.push_direction, torsion=s.torsion)
+        self.statics = Statics(self.spec, problem.robot.n_joints)
+        self.weight_N = float(problem.weight_N)
+        self.tau_max = problem.torque_max_Nm.astype(float)
+        self._fk, self._jac, self._metrics = problem.f("fk"), problem.f("jacobians"), problem.f("metrics")
+        self._n_c = len(problem.contacts)
+
+    def at(self, pose, q) -> dict:
+        """P* and its torques at one posture: objective [N], tau_Nm (n,), violation, status."""
+        T = self._fk(pose, q)
+        J = self._jac(pose, q)
+        T = [np.array(t) for t in (T if isinstance(T, (tuple, list)) else [T])]
+        J = [np.array(j) for j in (J if isinstance(J, (tuple, list)) else [J])]
+        pose = np.asarray(pose, float).ravel()
+        data = PostureData(pose, np.asarray(q, float).ravel(), pose[:3].copy(), np.array([t[:3, :3] for t in T]),
+                           np.array([t[:3, 3] for t in T]), np.array(J), self.tau_max, True)
+        return self.at_data(data)
+
+    def at_data(self, data: PostureData) -> dict:
+        r = self.statics.solve(data, self.weight_N, None, "max_push")
+        if r.ok:
+            v = max(0.0, -r.value / self.weight_N)
+            return {"objective": r.value, "tau_Nm": r.tau_Nm, "violation": v, "status": "optimal"}
+        nan = np.full(self.tau_max.shape, np.nan)
+        if r.status != "infeasible":
+            return {"objective": np.nan, "tau_Nm": nan, "violation": np.inf, "status": r.status}
+        relaxed = self.statics.solve(data, self.weight_N, 0.0, "max_ratio", drop=("torque_limits",))
+        if relaxed.ok:
+            return {"objective": np.nan, "tau_Nm": relaxed.tau_Nm, "violation": max(relaxed.value - 1.0, 1e-12),
+                    "status": "infeasible"}
+        if relaxed.status == "infeasible":
+            return {"objective": np.nan, "tau_Nm": nan, "violation": NO_BALANCE_VIOLATION, "status": "infeasible"}
+        return {"objective": np.nan, "tau_Nm": nan, "violation": np.inf, "status": relaxed.status}
+
+    def fill(self, out: dict, ik_ok: np.ndarray) -> dict:
+        """Replace objective, tau_Nm, metrics, torque_excess of an evaluate(_batch) output
+        (arrays (N, k)) by their statics values; adds ``statics_violation`` (N, 1)."""
+        pose, q = np.atleast_2d(out["pose"]), np.atleast_2d(out["q"])
+        N, n = q.shape
+        obj = np.full((N, 1), np.nan)
+        tau = np.full((N, n), np.nan)
+        viol = np.zeros((N, 1))
+        for i in np.flatnonzero(ik_ok):
+            r = self.at(pose[i], q[i])
+            obj[i, 0], tau[i], viol[i, 0] = r["objective"], r["tau_Nm"], r["violation"]
+        met = np.full((N, out["metrics"].shape[1]), np.nan)
+        fin = np.all(np.isfinite(tau), axis=1)
+        if fin.any():
+            met[fin] = np.array(self._metrics.map(int(fin.sum()))(tau[fin].T)).T
+        out.update(objective=obj, tau_Nm=tau, metrics=met, torque_excess=viol, statics_violation=viol.copy())
+        return out
+
+
+def statics_violation_of(problem, design, q) -> float:
+    """The statics violation v (see the module) at an explicit (design, q)."""
+    return float(problem.evaluate_q(design, q)["torque_excess"][0])
+
+
+__all__ = ["PushObjective", "statics_violation_of", "NO_BALANCE_VIOLATION"]
