@@ -136,7 +136,7 @@ def test_reformulations(problems, results):
     """Case 3: every |tau| split into exact +-tau epigraph rows; case 2: smoothed; case 1: none."""
     assert results[1].extra["reformulation"] == []
     assert results[2].extra["reformulation"] == ["18 |x| smoothed as sqrt(x^2 + eps^2), eps = 1e-06"]
-    assert results[3].extra["reformulation"] == ["18 |x| inside maximized min rows split exactly into +-x rows"]
+    assert results[3].extra["reformulation"] == ["18 epigraph rows c - |x| split exactly into c - x, c + x"]
     # 3 design + 18 q (+ s); closure keeps 18 of 24 rows (the arms' y, roll, yaw are constants)
     assert results[1].extra["n_variables"] == 21 and results[3].extra["n_variables"] == 22
     assert len(results[1].extra["closure_rows_kept"]) == 18
@@ -144,7 +144,10 @@ def test_reformulations(problems, results):
     assert results[3].extra["n_constraints"] == 18 + 18 + 36
 
 
-@pytest.mark.parametrize("kind", sorted(OBJECTIVES), ids=sorted(OBJECTIVES))
+TORQUE_KINDS = sorted(k for k, v in OBJECTIVES.items() if getattr(v, "expr", None) is not None)
+
+
+@pytest.mark.parametrize("kind", TORQUE_KINDS, ids=TORQUE_KINDS)
 def test_smooth_objective_matches_exact(problems, kind):
     """At random torques, the reformulated objective (with s at its exact value) is the exact one
     within the smoothing: eps per |.| (its effect on a std is at most eps / tau_max)."""

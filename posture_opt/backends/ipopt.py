@@ -198,6 +198,11 @@ def solve(problem, profile: Profile, seed: int | None):
     opts: Options = profile.options
     seed = opts.seed if seed is None else int(seed)
     pfile = str(profile.path) if profile.path else profile.name
+    if problem.objective is None or getattr(problem.objective.kind, "expr", None) is None:
+        what = "no objective" if problem.objective is None else f"objective '{problem.objective.name}'"
+        return make_result(problem, profile, design=None, status="failed", raw_status="not run",
+                           message=f"{what}: the IPOPT backend needs a torque expression (kind.expr) to differentiate",
+                           wall_time_s=time.perf_counter() - t_start, evaluations=0, seed=seed)
     nlp = build_nlp(problem, opts, pfile)
     if isinstance(nlp, str):
         return make_result(problem, profile, design=None, status="infeasible", raw_status="not run",

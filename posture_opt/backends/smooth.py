@@ -102,7 +102,7 @@ class SmoothOps:
                 else:
                     rows.append(r)
         if n_split:
-            notes.append(f"{n_split} |x| inside maximized min rows split exactly into +-x rows")
+            notes.append(f"{n_split} epigraph rows c - |x| split exactly into c - x, c + x")
 
         # 3. soft-min where the epigraph is not valid
         soft_sub = []

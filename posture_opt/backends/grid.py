@@ -1,0 +1,315 @@
+"""The grid backend: exhaustive evaluation of the design box, then a local derivative-free polish.
+
+Maths. With g = sign * F maximized (sign = +1 to maximize, -1 to minimize) over the box
+lower <= d <= upper (n_design <= 3 unless ``max_design_variables`` allows more):
+
+1. Coarse grid: the tensor grid of n_i = resolution points per variable (both bounds
+   included, spacing h_i = (upper_i - lower_i) / (n_i - 1)), evaluated through
+   ``problem.evaluate_batch`` in chunks of ``chunk_size`` designs (one mapped CasADi call
+   each). A cell is feasible when ik_violation = 0 (every limb reachable within its position
+   limits) and torque_excess = 0 (|tau_i| <= tau_max_i for all i).
+2. Polish (adaptive pattern search on local grids, derivative-free): the ``top_k`` best
+   feasible cells, taken greedily best-first with at least ``separation`` cells between them
+   (Chebyshev distance, so that a set of optima, not one neighbourhood, is polished), start one
+   branch each with step h = h_0. An iteration evaluates the local grid of m = ``points`` per
+   variable spanning center +- h (clipped to the box) and moves the center to its best feasible
+   point if that improves g. If the best point lies on the local grid's edge the step grows,
+   h <- ``grow`` h (the optimum is farther that way); otherwise it shrinks, h <- ``shrink`` h.
+   A branch stops when max_i h_i / (upper_i - lower_i) < ``min_step_share``.
+   Boundary projection: where an optimum lies on the feasibility boundary (the reach boundary
+   of a straight arm) the objective falls off like sqrt(distance inside it), a ridge a lattice
+   almost never lands on. So in each local grid, along the axis whose neighbouring points switch
+   feasibility most often, the ``boundary_lines`` switching pairs with the best feasible end
+   are bisected ``bisection_steps`` times; their feasible ends join the candidates (the search
+   then moves along the boundary surface, where the objective is no longer cusped).
+3. The answer is the best feasible point evaluated, status ``optimal``. For up to three design
+   variables this is the certificate the other backends are judged against: every region of
+   the box is sampled at the stated resolution, and the polish settles the value around the
+   best cells. It rests on one assumption, stated with the resolution in ``extra``: no better
+   optimum hides in a basin narrower than a cell, or next to cells the coarse grid ranks below
+   the ``top_k`` (no Lipschitz bound on the objective is used).
+
+The near-optimal set (a non-unique optimum) is described by the points within a share
+``near_optimal_gap`` of the possible improvement, F_best - F_initial: coarse cells and polished
+branches, with their count and their extent in each variable (file units).
+When no cell is feasible the status is ``infeasible`` and the message names the constraints
+that no cell meets (a limb's IK everywhere, a joint's torque limit in every reachable cell).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from pydantic import Field
+
+from ..config.validate import Strict
+from ..errors import InputError
+from ..problem import IK_TOL_M
+from .base import Profile, make_result, sense_sign
+
+
+name = "grid"
+
+
+class Options(Strict):
+    resolution: int | list[int] = Field(100)  # points per design variable (bounds included)
+    chunk_size: int = Field(50_000, ge=1)  # designs per evaluate_batch call
+    top_k: int = Field(8, ge=1)  # polished branches
+    separation: int = Field(3, ge=0)  # min Chebyshev distance between polished cells [cells]
+    points: int = Field(5, ge=3)  # local grid points per variable in one polish iteration
+    iterations: int = Field(60, ge=0)  # polish iterations at most
+    boundary_lines: int = Field(5, ge=0)  # feasibility-boundary pairs bisected per branch and iteration (0: none)
+    bisection_steps: int = Field(20, ge=1)
+    shrink: float = Field(0.5, gt=0, lt=1)  # step factor when a local grid brings no progress at its edge
+    grow: float = Field(2.0, ge=1)  # step factor when the best point lies on the local grid's edge
+    min_step_share: float = Field(1e-13, gt=0)  # a branch stops when its step / box width falls below this
+    near_optimal_gap: float = Field(1e-3, ge=0)  # share of F_best - F_initial defining "near optimal"
+    max_design_variables: int = Field(3, ge=1)  # refuse larger boxes unless raised
+
+
+def available() -> bool:
+    return True
+
+
+def _resolution(problem, opts: Options, pfile: str) -> np.ndarray:
+    res = opts.resolution if isinstance(opts.resolution, list) else [opts.resolution] * problem.n_design
+    if len(res) != problem.n_design or any(r < 2 for r in res):
+        raise InputError(pfile, "options.resolution", f"an integer >= 2 or a list of {problem.n_design} of them",
+                         str(opts.resolution))
+    return np.array(res, int)
+
+
+def _evaluate(problem, D: np.ndarray, chunk: int) -> dict:
+    """Objective, feasibility and violation detail for designs D (N, n_design), in chunks."""
+    out = {k: [] for k in ("F", "feasible", "violation", "ik_fail", "torque_over")}
+    tau_max = problem.torque_max_Nm
+    for i in range(0, D.shape[0], chunk):
+        ev = problem.evaluate_batch(D[i:i + chunk])
+        ikv, tex = ev["ik_violation"][:, 0], ev["torque_excess"][:, 0]
+        out["F"].append(ev["objective"][:, 0])
+        out["feasible"].append((ikv == 0) & (tex == 0))
+        out["violation"].append(ikv + tex)
+        out["ik_fail"].append((ev["reach_margin"] < 0) | (np.abs(ev["lateral_error_m"]) > IK_TOL_M)
+                              | (ev["limit_excess_rad"] > 0))
+        out["torque_over"].append(np.abs(ev["tau_Nm"]) > tau_max)
+    return {k: np.concatenate(v) for k, v in out.items()}
+
+
+def _cells(axes, flat_idx) -> np.ndarray:
+    sub = np.unravel_index(flat_idx, tuple(len(a) for a in axes))
+    return np.column_stack([a[s] for a, s in zip(axes, sub)])
+
+
+def _coarse(problem, axes, chunk: int) -> dict:
+    """Evaluate every grid cell; keeps F, feasibility and violation per cell, and per-constraint counts."""
+    N = int(np.prod([len(a) for a in axes]))
+    F = np.empty(N)
+    feas = np.zeros(N, bool)
+    viol = np.empty(N)
+    n_contacts = len(problem.robot.contacts)
+    ik_ok_count = np.zeros(n_contacts, int)  # cells where the limb's IK works
+    torque_ok_count = np.zeros(problem.robot.n_joints, int)  # cells, all limbs reachable, torque within limit
+    reachable = 0
+    for i in range(0, N, chunk):
+        idx = np.arange(i, min(N, i + chunk))
+        r = _evaluate(problem, _cells(axes, idx), chunk)
+        F[idx], feas[idx], viol[idx] = r["F"], r["feasible"], r["violation"]
+        ik_ok_count += (~r["ik_fail"]).sum(axis=0)
+        reach = ~r["ik_fail"].any(axis=1)
+        reachable += int(reach.sum())
+        torque_ok_count += (~r["torque_over"][reach]).sum(axis=0)
+    return {"F": F, "feasible": feas, "violation": viol, "ik_ok": ik_ok_count, "torque_ok": torque_ok_count,
+            "reachable": reachable, "N": N}
+
+
+def _pick_centers(g: np.ndarray, shape, k: int, sep: int) -> list[int]:
+    """Best-first feasible cells (g > -inf) at least ``sep`` cells apart (Chebyshev)."""
+    order = np.argsort(-g, kind="stable")
+    order = order[np.isfinite(g[order])]
+    chosen, subs = [], []
+    for idx in order:
+        s = np.array(np.unravel_index(idx, shape))
+        if all(np.max(np.abs(s - t)) >= sep for t in subs):
+            chosen.append(int(idx))
+            subs.append(s)
+            if len(chosen) == k:
+                break
+    return chosen
+
+
+def _polish(problem, centers: np.ndarray, g_centers: np.ndarray, h0: np.ndarray, opts: Options, sign: float):
+    """Adaptive local grids around each center (one branch per center), with boundary projection.
+
+    Returns the final centers, their g, the final step per branch (n_branch, n_design), the
+    iterations run, and the evaluations spent.
+    """
+    lo, hi = problem.lower, problem.upper
+    n, m = problem.n_design, opts.points
+    c, gc = centers.copy(), g_centers.copy()
+    H = np.tile(h0, (len(c), 1))
+    offsets = np.stack(np.meshgrid(*[np.linspace(-1, 1, m)] * n, indexing="ij"), axis=-1).reshape(-1, n)
+    evals = iters = 0
+    for _ in range(opts.iterations):
+        active = np.flatnonzero(np.max(H / (hi - lo), axis=1) >= opts.min_step_share)
+        if active.size == 0:
+            break
+        iters += 1
+        A = active.size
+        D = np.clip(c[active, None, :] + offsets[None, :, :] * H[active, None, :], lo, hi)
+        r = _evaluate(problem, D.reshape(-1, n), opts.chunk_size)
+        evals += D.shape[0] * D.shape[1]
+        feas = r["feasible"].reshape(A, -1)
+        g = np.where(feas, sign * r["F"].reshape(A, -1), -np.inf)
+        j = np.argmax(g, axis=1)
+        g_new, d_new = g[np.arange(A), j], D[np.arange(A), j]
+        edge = np.any(np.abs(offsets[j]) == 1, axis=1)
+        if opts.boundary_lines > 0:
+            owner, Y, gy, n_b = _boundary_points(problem, D, feas, g, opts, sign)
+            evals += n_b
+            for q in np.flatnonzero(np.isfinite(gy)):
+                a = owner[q]
+                if gy[q] > g_new[a]:
+                    g_new[a], d_new[a], edge[a] = gy[q], Y[q], True  # moved along the boundary: keep the step
+        better = g_new > gc[active]
+        moved = active[better]
+        c[moved] = d_new[better]
+        gc[moved] = g_new[better]
+        H[active[better & edge]] *= opts.grow  # progress at the window's edge: keep going, farther
+        H[active[~(better & edge)]] *= opts.shrink  # no progress, or the best is inside: zoom in
+    return c, gc, H, iters, evals
+
+
+def _boundary_points(problem, D, feas, g, opts: Options, sign: float):
+    """Bisect the feasibility boundary inside each branch's local grid.
+
+    D (A, m^n, n) local grids, feas / g (A, m^n). Per branch: the axis along which neighbouring
+    local points switch feasibility most often; on each of its grid lines the switching pair
+    next to the line's best feasible point; the ``boundary_lines`` pairs with the best feasible
+    end are bisected ``bisection_steps`` times, all branches in one batch per step.
+    Returns owner branch, feasible ends (P, n), their g (-inf if none) and evaluations spent.
+    """
+    A, _, n = D.shape
+    m = opts.points
+    owner, Yf, Yi = [], [], []
+    for a in range(A):
+        fz, ga, Da = feas[a].reshape((m,) * n), g[a].reshape((m,) * n), D[a].reshape((m,) * n + (n,))
+        switches = [np.count_nonzero(np.diff(fz.astype(np.int8), axis=k)) for k in range(n)]
+        k = int(np.argmax(switches))
+        if switches[k] == 0:
+            continue
+        fk = np.moveaxis(fz, k, -1).reshape(-1, m)
+        gk = np.moveaxis(ga, k, -1).reshape(-1, m)
+        Dk = np.moveaxis(Da, k, -2).reshape(-1, m, n)
+        pairs = []
+        for line in range(fk.shape[0]):
+            cut = np.flatnonzero(fk[line][:-1] != fk[line][1:])
+            if cut.size:
+                ends = [(s, s + 1) if fk[line][s] else (s + 1, s) for s in cut]
+                f_end, i_end = max(ends, key=lambda e: gk[line][e[0]])
+                pairs.append((gk[line][f_end], Dk[line][f_end], Dk[line][i_end]))
+        pairs.sort(key=lambda t: -t[0])
+        for _, yf, yi in pairs[:opts.boundary_lines]:
+            owner.append(a), Yf.append(yf), Yi.append(yi)
+    if not owner:
+        return np.zeros(0, int), np.zeros((0, n)), np.zeros(0), 0
+    Yf, Yi = np.array(Yf), np.array(Yi)
+    for _ in range(opts.bisection_steps):
+        M = 0.5 * (Yf + Yi)
+        ok = _evaluate(problem, M, opts.chunk_size)["feasible"]
+        Yf[ok], Yi[~ok] = M[ok], M[~ok]
+    r = _evaluate(problem, Yf, opts.chunk_size)
+    gy = np.where(r["feasible"], sign * r["F"], -np.inf)
+    return np.array(owner), Yf, gy, len(Yf) * (opts.bisection_steps + 1)
+
+
+def solve(problem, profile: Profile, seed: int | None):
+    t0 = time.perf_counter()
+    opts: Options = profile.options
+    pfile = str(profile.path) if profile.path else profile.name
+    if problem.n_design > opts.max_design_variables:
+        raise InputError(pfile, "options.max_design_variables",
+                         f">= {problem.n_design} to grid {problem.n_design} design variables "
+                         f"({', '.join(v.name for v in problem.design)}); the grid certifies up to "
+                         f"{opts.max_design_variables}", str(opts.max_design_variables))
+    sign = sense_sign(problem)
+    res = _resolution(problem, opts, pfile)
+    axes = [np.linspace(v.lower, v.upper, n) for v, n in zip(problem.design, res)]
+    h0 = (problem.upper - problem.lower) / (res - 1)
+    co = _coarse(problem, axes, opts.chunk_size)
+    extra = {"resolution": res.tolist(), "cells_evaluated": co["N"], "feasible_cells": int(co["feasible"].sum()),
+             "reachable_cells": co["reachable"],
+             "spacing": _named(problem, [v.to_file_units(x) - v.to_file_units(0.0) for v, x in zip(problem.design, h0)])}
+    wall = lambda: time.perf_counter() - t0  # noqa: E731
+
+    if not co["feasible"].any():
+        k = int(np.argmin(co["violation"]))
+        msg = _infeasible_message(problem, co)
+        return make_result(problem, profile, design=_cells(axes, [k])[0], status="infeasible",
+                           raw_status="no feasible cell", message=msg, wall_time_s=wall(), evaluations=co["N"],
+                           seed=seed, extra=extra)
+
+    g = np.where(co["feasible"], sign * co["F"], -np.inf)
+    shape = tuple(res)
+    idx = _pick_centers(g, shape, opts.top_k, opts.separation)
+    centers = _cells(axes, idx)
+    c, gc, H, iters, n_polish = _polish(problem, centers, g[idx], h0, opts, sign)
+    b = int(np.argmax(gc))
+    best, F_best = c[b], sign * gc[b]
+    F_init = float(problem.evaluate(problem.initial_design)["objective"][0])
+    tol = opts.near_optimal_gap * abs(F_best - F_init)
+    near_cells = np.flatnonzero(g >= sign * F_best - tol)
+    near_branches = np.flatnonzero(gc >= sign * F_best - tol)
+    extra.update({
+        "best_coarse": {"design": _design(problem, centers[0]), "objective": float(sign * g[idx[0]])},
+        "refinement": {"iterations": iters, "branches": len(idx), "points": opts.points,
+                       "boundary_lines": opts.boundary_lines, "bisection_steps": opts.bisection_steps,
+                       "evaluations": n_polish,
+                       "final_step_best": _named(problem, [v.to_file_units(x) - v.to_file_units(0.0)
+                                                           for v, x in zip(problem.design, H[b])])},
+        "polished": [{"from": _design(problem, centers[i]), "design": _design(problem, c[i]),
+                      "objective": float(sign * gc[i])} for i in range(len(idx))],
+        "near_optimal": {"gap_share": opts.near_optimal_gap, "tolerance": tol,
+                         "coarse_cells": _spread(problem, _cells(axes, near_cells)),
+                         "polished_branches": _spread(problem, c[near_branches])},
+    })
+    return make_result(problem, profile, design=best, status="optimal",
+                       raw_status=f"grid {'x'.join(map(str, res))} + {iters} polish iterations",
+                       message=f"certified at resolution {'x'.join(map(str, res))}; {len(near_branches)} of "
+                               f"{len(idx)} polished branches within {tol:.3g} of the best",
+                       wall_time_s=wall(), evaluations=co["N"] + n_polish, seed=seed, extra=extra)
+
+
+def _infeasible_message(problem, co) -> str:
+    """Name the constraints no cell meets."""
+    N = co["N"]
+    parts = []
+    for k, c in enumerate(problem.robot.contacts):
+        if co["ik_ok"][k] == 0:
+            parts.append(f"IK of {c.name} ({c.limb}) fails in every cell")
+    if co["reachable"] > 0:
+        for j in problem.robot.joints:
+            if co["torque_ok"][j.index] == 0:
+                parts.append(f"torque limit of joint {j.number} {j.name} ({j.torque_max_Nm:g} Nm) exceeded "
+                             f"in every reachable cell")
+    if not parts:
+        parts.append("each constraint is met somewhere, never all at once "
+                     f"({co['reachable']} of {N} cells reachable)")
+    return f"no feasible cell among {N}: " + "; ".join(parts)
+
+
+def _named(problem, values) -> dict:
+    return {v.report_name: float(x) for v, x in zip(problem.design, values)}
+
+
+def _design(problem, d) -> dict:
+    return {v.report_name: v.to_file_units(x) for v, x in zip(problem.design, d)}
+
+
+def _spread(problem, D: np.ndarray) -> dict:
+    """Count and extent per variable (file units) of a set of designs (M, n_design)."""
+    if D.shape[0] == 0:
+        return {"count": 0}
+    U = np.array([[v.to_file_units(x) for v, x in zip(problem.design, row)] for row in D])
+    return {"count": int(D.shape[0]), "min": _named(problem, U.min(axis=0)), "max": _named(problem, U.max(axis=0)),
+            "spread": _named(problem, U.max(axis=0) - U.min(axis=0))}

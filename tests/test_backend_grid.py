@@ -1,0 +1,190 @@
+"""The grid backend: the certificate for the three cases, cross-checked live against IPOPT.
+
+The grid runs at a modest resolution here (24 per variable, 13,824 cells) to keep the tests
+short; solvers/grid.yaml's 100^3 gives the same optima (the benchmark runs it). Case 3's
+optimum set is known by hand: the shoulder, at (Px + 0.1 sin Ry, Pz + 0.1 cos Ry), 0.5 m
+behind the palm at its height, a one-parameter curve in Ry (Px >= 0 cuts it at
+sin Ry <= 0.0164 / 0.1, Ry <= 9.44 deg).
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from posture_opt.backends import grid
+from posture_opt.backends.base import FEASIBILITY_TOL, gap, sense_sign
+from posture_opt.backends.registry import load_profile
+from posture_opt.errors import InputError
+from posture_opt.problem import load_problem
+from posture_opt.solve import run_profile
+
+from conftest import PROBLEMS, SOLVERS
+
+CASES = {1: "paper-case1", 2: "paper-case2", 3: "paper-case3"}
+RES = 24
+PALM = np.array([0.5164213562, 0.7085786438])  # palm target (x, z) [m]
+ARM_JOINTS = list(range(12, 18))
+ELBOWS = [13, 16]
+
+
+def with_options(profile, **update):
+    return dataclasses.replace(profile, options=profile.options.model_copy(update=update))
+
+
+def case3_curve_residual(d):
+    px, pz, ry = d["Px"], d["Pz"], math.radians(d["Ry_deg"])
+    return np.array([px + 0.1 * math.sin(ry) - (PALM[0] - 0.5), pz + 0.1 * math.cos(ry) - PALM[1]])
+
+
+@pytest.fixture(scope="module")
+def problems():
+    return {c: load_problem(PROBLEMS / f"{n}.yaml") for c, n in CASES.items()}
+
+
+@pytest.fixture(scope="module")
+def profile():
+    return with_options(load_profile(SOLVERS / "grid.yaml"), resolution=RES)
+
+
+@pytest.fixture(scope="module")
+def results(problems, profile):
+    return {c: run_profile(p, profile, seed=0) for c, p in problems.items()}
+
+
+@pytest.fixture(scope="module")
+def ipopt_results(problems):
+    prof = load_profile(SOLVERS / "ipopt.yaml")
+    return {c: run_profile(p, prof, seed=0) for c, p in problems.items()}
+
+
+@pytest.mark.parametrize("case", [1, 2, 3], ids=["case1", "case2", "case3"])
+def test_grid_and_ipopt_agree(problems, results, ipopt_results, case):
+    p, r, ri = problems[case], results[case], ipopt_results[case]
+    assert r.status == "optimal" and ri.status == "optimal"
+    sign = sense_sign(p)
+    F0 = p.evaluate(p.initial_design)["objective"][0]
+    best = max(r.objective_value, ri.objective_value, key=lambda F: sign * F)
+    if case == 3:
+        assert sign * best <= 57.8 + 1e-9  # the bound by hand
+        best = 57.8
+    assert 0 <= gap(p, r.objective_value, best, F0) < 1e-3
+    assert 0 <= gap(p, ri.objective_value, best, F0) < 1e-3
+    for res in (r, ri):
+        assert res.closure_residual < 1e-8
+        assert res.max_violation <= FEASIBILITY_TOL
+        assert np.all(np.abs(res.tau_Nm) <= p.torque_max_Nm)
+    if case in (1, 2):  # a unique optimum: the same design
+        np.testing.assert_allclose(r.design, ri.design, atol=1e-6)
+
+
+@pytest.mark.parametrize("case", [1, 2, 3], ids=["case1", "case2", "case3"])
+def test_grid_extra_describes_the_search(problems, results, case):
+    p, e = problems[case], results[case].extra
+    assert e["resolution"] == [RES] * 3
+    assert e["cells_evaluated"] == RES**3
+    assert 0 < e["feasible_cells"] <= e["reachable_cells"] <= RES**3
+    assert e["spacing"]["Px"] == pytest.approx(0.15 / (RES - 1))
+    assert e["spacing"]["Ry_deg"] == pytest.approx(30 / (RES - 1))
+    assert e["refinement"]["iterations"] > 0 and e["refinement"]["branches"] == 8
+    sign = sense_sign(p)
+    assert sign * results[case].objective_value >= sign * e["best_coarse"]["objective"]  # the polish only improves
+    assert results[case].evaluations == RES**3 + e["refinement"]["evaluations"]
+    near = e["near_optimal"]
+    assert near["polished_branches"]["count"] >= 1
+    assert near["tolerance"] == pytest.approx(1e-3 * abs(results[case].objective_value
+                                                         - p.evaluate(p.initial_design)["objective"][0]))
+
+
+def test_coarse_grid_matches_one_pose_at_a_time(problems):
+    """The batched chunks (two here) against the single-pose evaluate, cell by cell."""
+    p = problems[2]
+    axes = [np.linspace(v.lower, v.upper, 4) for v in p.design]
+    co = grid._coarse(p, axes, chunk=40)
+    cells = grid._cells(axes, np.arange(64))
+    for k in range(64):
+        ev = p.evaluate(cells[k])
+        assert co["F"][k] == pytest.approx(ev["objective"][0], rel=1e-12)
+        assert co["feasible"][k] == (ev["ik_violation"][0] == 0 and ev["torque_excess"][0] == 0)
+    np.testing.assert_array_equal(cells[5], [axes[0][0], axes[1][1], axes[2][1]])  # C order, last fastest
+
+
+def test_case3_optimum_set_is_the_curve(results):
+    """The polished branches spread along the one-parameter set of optima, F = 57.8 on it."""
+    e = results[3].extra
+    near = e["near_optimal"]["polished_branches"]
+    assert near["count"] >= 6
+    assert near["spread"]["Ry_deg"] > 15.0
+    assert near["max"]["Ry_deg"] <= math.degrees(math.asin((PALM[0] - 0.5) / 0.1)) + 1e-6  # Px >= 0 ends it
+    for b in e["polished"]:
+        if b["objective"] >= 57.8 - e["near_optimal"]["tolerance"]:
+            np.testing.assert_allclose(case3_curve_residual(b["design"]), 0.0, atol=2e-4)
+            assert b["objective"] == pytest.approx(57.8, abs=1e-3)
+
+
+def test_case3_arms_near_straight(results):
+    r = results[3]
+    np.testing.assert_allclose(np.degrees(r.q[ELBOWS]), 0.0, atol=0.5)
+    np.testing.assert_allclose(r.tau_Nm[ARM_JOINTS], 0.0, atol=1e-3)
+    assert r.metrics[2] == pytest.approx(57.8, abs=1e-3)  # min remaining torque
+
+
+def _edited_case1(problem_copy, name, edits):
+    text = (problem_copy / "paper-case1.yaml").read_text()
+    for old, new in edits:
+        assert old in text
+        text = text.replace(old, new)
+    (problem_copy / name).write_text(text)
+    return load_problem(problem_copy / name)
+
+
+def test_palms_out_of_reach_names_the_limbs(problem_copy, profile):
+    p = _edited_case1(problem_copy, "reach.yaml", [("Px: {lower: 0.0,  upper: 0.15, unit: m,   initial: 0.075}",
+                                                     "Px: {lower: -0.60, upper: -0.50, unit: m, initial: -0.55}")])
+    r = run_profile(p, with_options(profile, resolution=10), 0)
+    assert r.status == "infeasible" and not r.found
+    for c in ("r_palm", "l_palm"):
+        assert f"IK of {c}" in r.message
+    assert r.extra["feasible_cells"] == 0 and r.extra["reachable_cells"] == 0
+    assert r.design is not None and r.max_violation > 0  # the least violating cell, for the report
+
+
+def test_torque_limits_unmeetable_names_the_joints(problem_copy, profile):
+    p = _edited_case1(problem_copy, "force.yaml", [("[80, 0, 180]", "[8000, 0, 18000]"), ("[-80, 0, 0]", "[-8000, 0, 0]")])
+    r = run_profile(p, with_options(profile, resolution=10), 0)
+    assert r.status == "infeasible"
+    assert "torque limit of joint" in r.message and "exceeded in every reachable cell" in r.message
+    assert "IK of" not in r.message
+    # cross-check the named joints: over the limit at every reachable cell of the same grid
+    axes = [np.linspace(v.lower, v.upper, 10) for v in p.design]
+    ev = p.evaluate_batch(grid._cells(axes, np.arange(1000)))
+    reach = ev["ik_violation"][:, 0] == 0
+    over_everywhere = np.all(np.abs(ev["tau_Nm"][reach]) > p.torque_max_Nm, axis=0)
+    named = [j for j in p.robot.joints if f"joint {j.number} {j.name} " in r.message]
+    assert named and [j.index for j in named] == list(np.flatnonzero(over_everywhere))
+
+
+def test_more_design_variables_than_allowed_is_refused(problems, profile):
+    with pytest.raises(InputError) as exc:
+        grid.solve(problems[1], with_options(profile, max_design_variables=2), 0)
+    assert exc.value.key == "options.max_design_variables"
+
+
+def test_bad_resolution_list_is_an_input_error(problems, profile):
+    with pytest.raises(InputError) as exc:
+        grid.solve(problems[1], with_options(profile, resolution=[10, 10]), 0)
+    assert exc.value.key == "options.resolution"
+
+
+def test_resolution_per_variable(problems, profile):
+    r = grid.solve(problems[2], with_options(profile, resolution=[6, 5, 4], iterations=2, top_k=2), 0)
+    assert r.extra["resolution"] == [6, 5, 4] and r.extra["cells_evaluated"] == 120
+
+
+def test_unknown_profile_option_names_the_key(tmp_path):
+    path = tmp_path / "bad-grid.yaml"
+    path.write_text((SOLVERS / "grid.yaml").read_text().replace("  resolution: 100", "  resolutoin: 100"))
+    with pytest.raises(InputError) as exc:
+        load_profile(path)
+    assert "resolutoin" in str(exc.value) and exc.value.line is not None
