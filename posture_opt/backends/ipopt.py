@@ -46,6 +46,7 @@ from ..config.validate import Strict
 from ..config.yamlio import load_yaml
 from ..errors import InputError
 from .base import FEASIBILITY_TOL, Profile, make_result, sense_sign, violation_at
+from .ipopt_push import build_push_nlp
 from .smooth import SmoothOps
 
 name = "ipopt"
@@ -198,12 +199,14 @@ def solve(problem, profile: Profile, seed: int | None):
     opts: Options = profile.options
     seed = opts.seed if seed is None else int(seed)
     pfile = str(profile.path) if profile.path else profile.name
-    if problem.objective is None or getattr(problem.objective.kind, "expr", None) is None:
+    statics = problem.objective is not None and getattr(problem.objective.kind, "statics", False)
+    if problem.objective is None or (getattr(problem.objective.kind, "expr", None) is None and not statics):
         what = "no objective" if problem.objective is None else f"objective '{problem.objective.name}'"
         return make_result(problem, profile, design=None, status="failed", raw_status="not run",
                            message=f"{what}: the IPOPT backend needs a torque expression (kind.expr) to differentiate",
                            wall_time_s=time.perf_counter() - t_start, evaluations=0, seed=seed)
-    nlp = build_nlp(problem, opts, pfile)
+    # a statics objective (max_push_force): the contact wrenches join the NLP (ipopt_push.py)
+    nlp = build_push_nlp(problem, opts, pfile) if statics else build_nlp(problem, opts, pfile)
     if isinstance(nlp, str):
         return make_result(problem, profile, design=None, status="infeasible", raw_status="not run",
                            message=nlp, wall_time_s=time.perf_counter() - t_start, evaluations=0, seed=seed)

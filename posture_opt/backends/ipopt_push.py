@@ -1,0 +1,115 @@
+"""The IPOPT NLP of a statics objective (``max_push_force``, forces: equilibrium).
+
+Variables x = (d, q, w): the design d, the joint angles q, and the local contact wrenches w
+(posture_opt/statics/rows.py: per contact (f, m) in its own frame, f only at the palms). With
+pose(d) the body pose, T_c = problem.f('fk')(pose, q), p_cog = pose[:3]:
+
+    maximize    P(pose, q, w) = -d_push . sum_palms R_c f_c            the push [N]
+    subject to  r_kept(pose(d), q) = 0                                  kinematic closure (as ipopt.py)
+                balance(pose, q, w) = 0                                 forces and moments about the COG
+                -tau_max <= torque_map(pose, q, W(w)) <= tau_max        the one torque mapping
+                cone / unilateral / CoP / torsion rows (w) >= 0         statics rows (rows.py)
+                lower <= d <= upper, joint position limits
+
+The wrenches enter as ipopt.py's extra variables ``s``: the backend's multi-start, status map
+and recomputation (make_result: the largest push re-solved by the LP at the final (d, q)) are
+unchanged. A start's wrenches are the LP's maximizing wrenches at that start (when the LP is
+optimal there), else the soles carrying mg/2 each.
+"""
+
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+
+from ..statics.rows import local_slices, statics_rows
+
+
+class _WrenchStart:
+    """(d, q) -> the start values of w: the LP's wrenches at that posture, in the local frames."""
+
+    def __init__(self, problem, slices):
+        self.problem, self.slices = problem, slices
+        self.fallback = np.zeros(slices[-1].stop)
+        for c, sl in zip(problem._push_objective().spec.contacts, slices):
+            if not c.pushes:
+                self.fallback[sl.start + 2] = problem.weight_N / 2
+
+    def __call__(self, d, q):
+        po = self.problem._push_objective()
+        pose = self.problem.pose_of(np.asarray(d, float).ravel())
+        q = np.asarray(q, float).ravel()
+        try:
+            from ..statics.contacts import posture_data
+
+            data = posture_data(self.problem, pose, q)
+            r = po.statics.solve(data, po.weight_N, None, "max_push")
+        except Exception:  # noqa: BLE001 - a start without a good guess still runs
+            return self.fallback
+        if not r.ok:
+            return self.fallback
+        x = np.zeros(self.slices[-1].stop)
+        for k, sl in enumerate(self.slices):
+            R = data.R_world_c[k]
+            x[sl.start:sl.start + 3] = R.T @ r.W_world[:3, k]
+            if sl.stop - sl.start == 6:
+                x[sl.start + 3:sl.stop] = R.T @ r.W_world[3:, k]
+        return x
+
+
+def build_push_nlp(problem, options, profile_file: str = "profile"):
+    """The NLP above, as ipopt.PostureNLP (or a message when dropped closure rows are off)."""
+    from . import ipopt as base  # the closure-row logic, options and NLP record of the IPOPT backend
+
+    t0 = time.perf_counter()
+    n = problem.robot.n_joints
+    po = problem._push_objective()
+    spec = po.spec
+    slices = local_slices(spec)
+    d = ca.SX.sym("design", problem.n_design)
+    q = ca.SX.sym("q", n)
+    w = ca.SX.sym("w", slices[-1].stop)
+    pose = [ca.SX(float(v)) for v in problem.fixed_pose]
+    for k, v in enumerate(problem.design):
+        pose[v.index] = d[k]
+    pose = ca.vertcat(*pose)
+    dq = ca.vertcat(d, q)
+
+    closure = problem.f("closure")(pose, q)
+    cnames = [f"{c.name}.{comp}" for c in problem.robot.contacts for comp in base.CLOSURE_COMPONENTS]
+    moving = sorted(set(ca.jacobian(closure, dq).sparsity().get_triplet()[0]))
+    fixed_rows = [i for i in range(closure.shape[0]) if i not in moving]
+    if fixed_rows:
+        const = np.array(ca.Function("c", [dq], [closure[fixed_rows]])(np.zeros(dq.shape[0]))).ravel()
+        off = [f"{cnames[i]} = {c:.4g}" for i, c in zip(fixed_rows, const) if abs(c) > base.CONSTANT_ROW_TOL]
+        if off:
+            return ("closure rows that no design variable or joint moves are not met: " + ", ".join(off)
+                    + " (the fixed pose components cannot reach these targets)")
+
+    T = problem.f("fk")(pose, q)
+    T = list(T) if isinstance(T, (tuple, list)) else [T]
+    rows = statics_rows(spec, T, pose[:3], w, po.weight_N)
+    tau = problem.f("torque_map")(pose, q, rows.W_world)
+    n_eq, n_in = rows.equalities.shape[0], rows.inequalities.shape[0]
+    g = ca.vertcat(closure[moving], rows.equalities, tau, rows.inequalities)
+    tmax = problem.torque_max_Nm
+    lbg = np.concatenate([np.zeros(len(moving) + n_eq), -tmax, np.zeros(n_in)])
+    ubg = np.concatenate([np.zeros(len(moving) + n_eq), tmax, np.full(n_in, np.inf)])
+    row_names = tuple([cnames[i] for i in moving] + list(rows.eq_names)
+                      + [f"tau {j.name}" for j in problem.robot.joints] + list(rows.ineq_names))
+    q_lo = np.array([j.limits_rad[0] if j.limits_rad else -np.inf for j in problem.robot.joints])
+    q_hi = np.array([j.limits_rad[1] if j.limits_rad else np.inf for j in problem.robot.joints])
+    lbx = np.concatenate([problem.lower, q_lo, np.full(w.shape[0], -np.inf)])
+    ubx = np.concatenate([problem.upper, q_hi, np.full(w.shape[0], np.inf)])
+    x = ca.vertcat(dq, w)
+    try:
+        solver = ca.nlpsol("push_nlp", "ipopt", {"x": x, "f": -rows.push_N, "g": g}, base.ipopt_options(options))
+    except RuntimeError as exc:
+        raise base._option_error(profile_file, str(exc)) from None
+    notes = (f"statics NLP: {w.shape[0]} local wrench variables, {n_eq} balance equalities, "
+             f"{n_in} cone/CoP rows ({spec.cone}), torques by torque_map",)
+    return base.PostureNLP(solver, problem.n_design, n, w.shape[0], lbx, ubx, lbg, ubg, row_names,
+                           _WrenchStart(problem, slices), ca.Function("constraints", [x], [g]), notes,
+                           time.perf_counter() - t0)

@@ -1,0 +1,99 @@
+"""The statics constraint rows as CasADi expressions, for an NLP over (pose, q, wrenches).
+
+Same variables and rows as the cvxpy program of equilibrium.py (its docstring states them):
+per contact c its wrench in its own frame x_c = (f_c^local, m_c^local) (point contacts: f only,
+m_c = 0), world wrench w_c = blockdiag(R_c, R_c) x_c with R_c, p_c from ``problem.f('fk')``,
+
+    equalities (= 0):   sum_c R_c f_c^local - (0, 0, mg)                       force balance [N]
+                        sum_c (p_c - p_cog) x (R_c f_c^local) + R_c m_c^local   moments about the COG [Nm]
+    inequalities (>= 0): f_n                                                     unilateral, every contact
+                        mu/sqrt2 f_n -+ f_x, mu/sqrt2 f_n -+ f_y                 pyramid, or
+                        mu^2 f_n^2 - f_x^2 - f_y^2                               second-order cone (squared)
+                        (w/2) f_n -+ m_x, (l/2) f_n -+ m_y                       CoP in the rectangle
+                        mu (2/3) min(l, w)/2 f_n -+ m_z                          torsion (spec.torsion)
+    push                P = -d . sum_{palms} R_c f_c^local                      [N]
+
+and the torques tau = problem.f('torque_map')(pose, q, W) with W = (6, n_c) the world wrenches,
+the one torque mapping. tests/test_push_max.py checks these rows against the cvxpy solution and
+against :func:`posture_opt.statics.check_wrenches` at random postures.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .contacts import StaticsSpec
+
+
+def local_slices(spec: StaticsSpec) -> list[slice]:
+    """Slice of each contact's local wrench in x: 6 entries (surface) or 3 (point), in order."""
+    out, k = [], 0
+    for c in spec.contacts:
+        n = 6 if c.surface else 3
+        out.append(slice(k, k + n))
+        k += n
+    return out
+
+
+@dataclass
+class StaticsRows:
+    W_world: ca.SX  # (6, n_c) world wrenches on the robot at the contact points
+    equalities: ca.SX  # (6,) force [N] and moment [Nm] balance residuals
+    inequalities: ca.SX  # (k,) each >= 0
+    push_N: ca.SX  # scalar
+    eq_names: tuple
+    ineq_names: tuple
+
+
+def statics_rows(spec: StaticsSpec, T_world_c, p_cog, x, weight_N) -> StaticsRows:
+    """Rows of the statics program at a posture given by the contact frames T_world_c (list of
+    4x4 CasADi expressions or numbers, robot-contact order) and the COG p_cog (3,), in terms of
+    the local wrench vector x (n_x,) of :func:`local_slices`."""
+    slices = local_slices(spec)
+    W_cols, force, moment, push = [], ca.SX.zeros(3, 1), ca.SX.zeros(3, 1), ca.SX(0)
+    ineq, names = [], []
+    d = ca.DM(np.asarray(spec.push_direction, float))
+    for c, T, sl in zip(spec.contacts, T_world_c, slices):
+        T = ca.SX(T)
+        R, p = T[:3, :3], T[:3, 3]
+        xc = x[sl]
+        f_w = ca.mtimes(R, xc[:3])
+        m_w = ca.mtimes(R, xc[3:6]) if c.surface else ca.SX.zeros(3, 1)
+        W_cols.append(ca.vertcat(f_w, m_w))
+        force += f_w
+        moment += ca.cross(p - ca.vec(ca.SX(p_cog)), f_w) + m_w
+        if c.pushes:
+            push += -ca.dot(d, f_w)
+        fx, fy, fn = xc[0], xc[1], xc[2]
+        ineq.append(fn)
+        names.append(f"{c.name} f_n")
+        if spec.cone == "pyramid":
+            a = c.mu / np.sqrt(2.0)
+            for comp, v in (("f_x", fx), ("f_y", fy)):
+                ineq += [a * fn - v, a * fn + v]
+                names += [f"{c.name} friction +{comp}", f"{c.name} friction -{comp}"]
+        else:
+            ineq.append(c.mu ** 2 * fn ** 2 - fx ** 2 - fy ** 2)
+            names.append(f"{c.name} friction cone")
+        if c.surface:
+            bounds = [("m_x", xc[3], c.half_width_m), ("m_y", xc[4], c.half_length_m)]
+            if spec.torsion:
+                bounds.append(("m_z", xc[5], c.mu * c.torsion_radius_m))
+            for comp, v, k in bounds:
+                ineq += [k * fn - v, k * fn + v]
+                names += [f"{c.name} cop +{comp}", f"{c.name} cop -{comp}"]
+    eq = ca.vertcat(force - ca.DM([0.0, 0.0, float(weight_N)]), moment)
+    return StaticsRows(ca.horzcat(*W_cols), eq, ca.vertcat(*ineq), push,
+                       ("force x", "force y", "force z", "moment x", "moment y", "moment z"), tuple(names))
+
+
+def rows_function(spec: StaticsSpec, n_contacts: int, weight_N: float) -> ca.Function:
+    """Numeric form: (T_1..T_n (4x4), p_cog (3), x) -> (W, eq, ineq, push), for checks."""
+    Ts = [ca.SX.sym(f"T{k}", 4, 4) for k in range(n_contacts)]
+    p = ca.SX.sym("p_cog", 3)
+    x = ca.SX.sym("x", local_slices(spec)[-1].stop)
+    r = statics_rows(spec, Ts, p, x, weight_N)
+    return ca.Function("statics_rows", [*Ts, p, x], [r.W_world, r.equalities, r.inequalities, r.push_N])
