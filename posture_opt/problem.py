@@ -16,6 +16,7 @@ re-derives kinematics.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -198,7 +199,10 @@ class PostureProblem:
 
 @lru_cache(maxsize=64)
 def _mapped(fn: ca.Function, n: int) -> ca.Function:
-    return fn.map(n)
+    # CasADi's thread map splits the batch over the cores (each element is evaluated alone, so
+    # results are identical to the serial map); tiny batches are not worth the threads.
+    threads = min(os.cpu_count() or 1, 8)
+    return fn.map(n, "thread", threads) if n >= 256 and threads > 1 else fn.map(n)
 
 
 def load_problem(path) -> PostureProblem:

@@ -5,11 +5,11 @@
 name: grid
 backend: grid
 description: >-
-  Exhaustive 100^3 grid over (Px, Pz, Ry) in chunks of 50k, then 8 branches of adaptive
+  Exhaustive 40^3 grid over (Px, Pz, Ry) in chunks of 50k, then 8 branches of adaptive
   5^3 local grids (step x2 on progress at the edge, x0.5 otherwise) with bisection onto the
   feasibility boundary, down to 1e-13 of the box.
 options:
-  resolution: 100          # points per design variable, both bounds included (or a list, one per variable)
+  resolution: 40           # points per design variable, both bounds included (or a list, one per variable)
   chunk_size: 50000        # designs per batched evaluation call
   top_k: 8                 # polished branches
   separation: 3            # min distance between their starting cells [cells, Chebyshev]

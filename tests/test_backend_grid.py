@@ -184,7 +184,9 @@ def test_resolution_per_variable(problems, profile):
 
 def test_unknown_profile_option_names_the_key(tmp_path):
     path = tmp_path / "bad-grid.yaml"
-    path.write_text((SOLVERS / "grid.yaml").read_text().replace("  resolution: 100", "  resolutoin: 100"))
+    text = (SOLVERS / "grid.yaml").read_text()
+    assert "\n  resolution:" in text
+    path.write_text(text.replace("\n  resolution:", "\n  resolutoin:"))
     with pytest.raises(InputError) as exc:
         load_profile(path)
     assert "resolutoin" in str(exc.value) and exc.value.line is not None
