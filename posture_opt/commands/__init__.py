@@ -1,5 +1,5 @@
 """Sub-commands of the CLI; each module has ``register(subparsers)`` setting ``func``."""
 
-from . import evaluate, solve, statics, trajectory, validate
+from . import compare, evaluate, reproduce, solve, statics, trajectory, validate
 
-COMMANDS = [evaluate, validate, solve, trajectory, statics]
+COMMANDS = [evaluate, validate, solve, compare, reproduce, trajectory, statics]
