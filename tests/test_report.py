@@ -325,7 +325,29 @@ def test_bad_solver_file_is_input_error(tmp_path, no_solving):
 
 
 # ---- reproduce ---------------------------------------------------------------------------------
-def test_reproduce_on_small_profiles(tmp_path, capsys):
+TINY_PNG = PNG_SIGNATURE + bytes.fromhex(
+    "0000000d49484452000000010000000108060000001f15c4890000000b49444154789c63f80f040009fb03fdfb5e6b2b"
+    "0000000049454e44ae426082")
+
+
+@pytest.fixture
+def fast_figures(monkeypatch):
+    """Figures replaced by a 1x1 PNG and an empty SVG (their content is tested above), the
+    trajectory's figure writer by nothing: reproduce's own logic stays, its cost goes."""
+    import posture_opt.trajectory.figures as traj_figs
+
+    def save(fig, folder, stem):
+        paths = [Path(folder) / f"{stem}.png", Path(folder) / f"{stem}.svg"]
+        paths[0].parent.mkdir(parents=True, exist_ok=True)
+        paths[0].write_bytes(TINY_PNG)
+        paths[1].write_text('<svg xmlns="http://www.w3.org/2000/svg"/>')
+        return paths
+
+    monkeypatch.setattr(figs, "save", save)
+    monkeypatch.setattr(traj_figs, "write_figures", lambda out_dir, problem, traj: [])
+
+
+def test_reproduce_on_small_profiles(tmp_path, capsys, fast_figures):
     root = tmp_path / "root"
     shutil.copytree(ROOT / "problems", root / "problems")
     rename = {"ga-small": "sga-paper", "ipopt-small": "ipopt", "grid-small": "grid"}
@@ -333,7 +355,7 @@ def test_reproduce_on_small_profiles(tmp_path, capsys):
     (root / "solvers" / "ga-tuned.yaml").write_text(
         (root / "solvers" / "sga-paper.yaml").read_text().replace("name: sga-paper", "name: ga-tuned"))
     out = tmp_path / "paper"
-    code = reproduce_cmd.run(argparse.Namespace(out=str(out), seed=0, root=str(root)))
+    code = reproduce_cmd.run(argparse.Namespace(out=str(out), seed=0, root=str(root), jobs=1))
     assert code == 0
     index = (out / "index.md").read_text()
     for case in ("case1", "case2", "case3"):
@@ -353,6 +375,8 @@ def test_reproduce_on_small_profiles(tmp_path, capsys):
             col = t["headers"].index(f"{res['solver']} (B)")
             assert float(row[col]) == pytest.approx(res["objective"]["value"], abs=5e-7)
     assert "## Trajectory (case 3)" in index
+    assert (out / "case3" / "trajectory" / "trajectory.csv").exists()
+    assert "## Trajectory to the optimum" in (out / "case3" / "report.md").read_text()
     printed = capsys.readouterr().out
     assert "case3" in printed and "sga-paper" in printed and "gap share" in printed
 

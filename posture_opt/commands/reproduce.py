@@ -3,12 +3,14 @@
 The three cases (problems/paper-case1..3.yaml) with the solver profiles sga-paper, ga-tuned,
 ipopt and grid (solvers/*.yaml); one comparison report per case in OUT/case1..3, the case-3
 trajectory to its optimum in OUT/case3/trajectory, and OUT/index.md + index.html linking and
-summarizing them beside the paper's Tables 6-8. OUT is replaced atomically and checked before
-any solving. Exit 0 when every case has a feasible answer, 3 otherwise, 2 for bad input.
+summarizing them beside the paper's Tables 6-8. Cases run in parallel processes (--jobs).
+OUT is replaced atomically and checked before any solving. Exit 0 when every case has a feasible answer, 3 otherwise, 2 for bad input.
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 import sys
 import time
 from pathlib import Path
@@ -16,7 +18,7 @@ from pathlib import Path
 from ..errors import InputError
 from ..report.atomic import atomic_dir, prepare_stage
 from ..report.case import terminal_table, write_case_report
-from ..report.compare import run_comparison
+from ..report.compare import build_comparison, run_comparison
 from ..report.index import write_index
 from ..report.trajectory import write_trajectory
 from ..report.tables import design_fmt
@@ -32,6 +34,8 @@ def register(sub) -> None:
     p = sub.add_parser("reproduce", help="all three paper cases with every solver: reports, index, trajectory")
     p.add_argument("--out", default="reports/paper", metavar="DIR", help="output folder (default reports/paper)")
     p.add_argument("--seed", type=int, default=0, help="random seed for every solver (default 0)")
+    p.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help="cases solved in parallel processes (default: one per case, at most the CPU count)")
     p.add_argument("--root", default=None, metavar="DIR",
                    help="folder holding problems/ and solvers/ (default: the current folder if it has them, "
                         "else the source tree)")
@@ -46,7 +50,7 @@ def find_root(root) -> Path:
 
 
 def inputs(root: Path):
-    """[(case name, problem, profiles)], every missing or bad file an InputError."""
+    """[(case name, problem, profiles, problem path)], every missing or bad file an InputError."""
     out = []
     solver_paths = [root / "solvers" / f"{s}.yaml" for s in PROFILES]
     for case in CASES:
@@ -56,36 +60,72 @@ def inputs(root: Path):
                 raise InputError(str(f), "", "an existing file (reproduce needs problems/paper-case1..3.yaml and "
                                  f"solvers/{{{','.join(PROFILES)}}}.yaml)", "no such file")
         problem, profiles = load_inputs(path, solver_paths)
-        out.append((case, problem, profiles))
+        out.append((case, problem, profiles, path))
     return out
+
+
+def run_case(case: str, problem, profiles, seed, folder: Path):
+    """Solve one case and write its report (and, for case 3, the trajectory) into folder.
+
+    Returns (results, wall time [s], trajectory note): plain data, cheap to send back from a
+    worker process; the caller rebuilds the identical Comparison with build_comparison.
+    """
+    print(f"{case} ({problem.name}):", file=sys.stderr)
+    c = run_comparison(problem, profiles, seed, on_result=progress)
+    extra, note = [], ""
+    if case == TRAJECTORY_CASE:
+        if c.best is not None:
+            label = f"the optimum of `{c.best.solver}` (" + ", ".join(
+                f"{v.name} = {design_fmt(v, x)} {v.unit}" for v, x in zip(problem.design, c.best.design)) + ")"
+            extra, note = write_trajectory(problem, c.best.design, folder, label)
+        else:
+            note = "No trajectory: no solver found a feasible posture for case 3."
+    write_case_report(c, folder, extra)
+    return c.results, c.wall_time_s, note
+
+
+def _run_case_in_worker(case, problem_path, solver_paths, seed, folder):
+    problem, profiles = load_inputs(problem_path, solver_paths)
+    return run_case(case, problem, profiles, seed, Path(folder))
+
+
+def run_all(jobs_in, seed, folder: Path, jobs: int):
+    """Every case, in `jobs` worker processes (spawned) or in this process when jobs == 1."""
+    if jobs <= 1:
+        return [run_case(case, problem, profiles, seed, folder / case) for case, problem, profiles, _ in jobs_in]
+    ctx = multiprocessing.get_context("spawn")  # no fork of a process holding CasADi and threads
+    pool = ctx.Pool(processes=jobs)
+    try:
+        pending = [pool.apply_async(_run_case_in_worker, (case, str(problem.path), [str(p.path) for p in profiles], seed,
+                                                          str(folder / case))) for case, problem, profiles, _ in jobs_in]
+        done = [r.get() for r in pending]
+        pool.close()
+        return done
+    except BaseException:
+        pool.terminate()  # Ctrl-C or a failure: stop the other cases now, the stage is discarded
+        raise
+    finally:
+        pool.join()
 
 
 def run(args) -> int:
     t0 = time.perf_counter()
-    jobs = inputs(find_root(args.root))
+    jobs_in = inputs(find_root(args.root))
+    jobs = args.jobs if getattr(args, "jobs", None) else min(len(jobs_in), os.cpu_count() or 1)
+    if jobs < 1:
+        raise InputError("command line", "--jobs", "a positive number of processes", str(jobs))
     stage = prepare_stage(args.out)  # an unwritable OUT fails here, before any solving
-    cases = []
-    traj_note = ""
     with atomic_dir(args.out, stage) as folder:
-        for case, problem, profiles in jobs:
-            print(f"{case} ({problem.name}):", file=sys.stderr)
-            c = run_comparison(problem, profiles, args.seed, on_result=progress)
-            extra = []
-            if case == TRAJECTORY_CASE:
-                if c.best is not None:
-                    label = f"the optimum of `{c.best.solver}` (" + ", ".join(
-                        f"{v.name} = {design_fmt(v, x)} {v.unit}" for v, x in zip(problem.design, c.best.design)) + ")"
-                    extra, traj_note = write_trajectory(problem, c.best.design, folder / case, label)
-                else:
-                    traj_note = "No trajectory: no solver found a feasible posture for case 3."
-            write_case_report(c, folder / case, extra)
-            cases.append((case, c))
-        write_index(folder, cases, time.perf_counter() - t0, args.seed, traj_note)
+        done = run_all(jobs_in, args.seed, folder, jobs)
+        cases = [(case, build_comparison(problem, results, args.seed, wall))
+                 for (case, problem, _, _), (results, wall, _) in zip(jobs_in, done)]
+        traj_note = " ".join(note for _, _, note in done if note)
+        write_index(folder, cases, time.perf_counter() - t0, args.seed, traj_note, jobs)
     wall = time.perf_counter() - t0
     for case, c in cases:
         print(f"\n{case}: {c.problem.name}, {c.problem.objective.sense} {c.problem.objective.name}, "
               f"F initial {c.F_initial:.6f}" + (f", paper's GA {c.paper.F_paper:.6f}" if c.paper and c.paper.F_paper
                                                is not None else ""))
         print(terminal_table(c))
-    print(f"\nreproduce: {len(cases)} cases in {wall:.1f} s; index in {args.out}/index.html")
+    print(f"\nreproduce: {len(cases)} cases in {wall:.1f} s ({jobs} processes); index in {args.out}/index.html")
     return 0 if all(c.best is not None for _, c in cases) else 3

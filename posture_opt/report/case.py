@@ -12,7 +12,7 @@ from pathlib import Path
 
 from . import figures as figs
 from . import html, markdown, tables
-from .compare import Comparison, comparison_json, is_certified
+from .compare import Comparison, comparison_json, display_path, is_certified
 from .doc import Bullets, Document, Figure, Heading, Para
 from ..model.objectives import METRIC_NAMES
 from .paper import PRINTED_DECIMALS, metric_differs, verdict
@@ -66,7 +66,7 @@ def _problem_blocks(c: Comparison) -> list:
                  "constraints: " + ", ".join({"torque_limits": "|τ_i| ≤ τmax_i for every joint",
                                               "ik_exists": "the IK has a solution (every contact reached)"}.get(k, k)
                                              for k in p.constraints),
-                 f"problem file `{p.path}`; seed {c.seed}")),
+                 f"problem file `{display_path(p.path)}`; seed {c.seed}")),
         tables.contacts_table(p),
         tables.design_table(p),
     ]
@@ -89,9 +89,56 @@ def _gap_blocks(c: Comparison) -> list:
                 f"objective units (sense-aware: positive means worse), and the share of the possible improvement "
                 f"missed is (F* - F) / (F* - F_initial) with F_initial = {c.F_initial:.6f} at the initial posture.")
     out = [Heading("Optimality gap"), Para(text), tables.gap_table(c)]
+    out += [Para(t) for t in (optimum_set_text(c), binding_text(c)) if t]
     if c.notes:
         out.append(Bullets(c.notes))
     return out
+
+
+def optimum_set_text(c: Comparison) -> str:
+    """Where the grid's polished branches (extra.near_optimal) spread, the optimum is a set: say how wide."""
+    for r in c.results:
+        near = (r.extra or {}).get("near_optimal") if r.backend == "grid" else None
+        br = (near or {}).get("polished_branches") or {}
+        if not br.get("count") or "min" not in br or "max" not in br:
+            continue
+        parts = []
+        for v in c.problem.design:
+            lo, hi = br["min"].get(v.report_name), br["max"].get(v.report_name)
+            if lo is None or hi is None:
+                continue
+            if hi - lo > (1e-3 if v.unit == "deg" else 1e-6):
+                parts.append(f"{v.name} from {tables.fnum(lo, 3 if v.unit == 'deg' else 5)} to "
+                             f"{tables.fnum(hi, 3 if v.unit == 'deg' else 5)} {v.unit}")
+        tol = near.get("tolerance")
+        within = f" within {tables.fsig(tol)} of F*" if tol is not None else ""
+        if parts:
+            return (f"The optimum is not a single posture: the grid's {br['count']} polished branches{within} "
+                    f"spread over " + ", ".join(parts) + ", so solvers may report different designs of (nearly) "
+                    "the same value.")
+        return f"The grid's {br['count']} polished branches{within} meet at one posture: the optimum is unique."
+    return ""
+
+
+def binding_text(c: Comparison) -> str:
+    """For a min-type objective, the joints that attain the minimum at F*."""
+    b = c.best
+    if b is None or b.tau_Nm is None or c.problem.objective.name != "min_remaining_torque":
+        return ""
+    p = c.problem
+    remaining = p.torque_max_Nm - abs(b.tau_Nm)
+    m = remaining.min()
+    joints = [f"{j.number} {j.name}" for j in p.robot.joints if remaining[j.index] <= m + 1e-6]
+    tau0 = c.initial["tau_Nm"]
+    idle = [j for j in p.robot.joints if abs(b.tau_Nm[j.index]) < 1e-9 and abs(tau0[j.index]) < 1e-9]
+    text = f"At F* the minimum remaining torque {m:.4f} Nm is attained by joints " + ", ".join(joints) + "."
+    if idle:
+        cap = min(j.torque_max_Nm for j in idle)
+        text += (" Joints " + ", ".join(f"{j.number} {j.name}" for j in idle) + " carry no torque at the initial "
+                 "posture nor at the optimum (the limbs move in their sagittal planes only), so they keep their whole "
+                 f"limit and F cannot exceed {cap:g} Nm; an optimum at that bound is reached wherever every other "
+                 "joint keeps at least as much.")
+    return text
 
 
 def _paper_blocks(c: Comparison) -> list:
@@ -119,8 +166,9 @@ def _solver_blocks(c: Comparison) -> list:
                             + (f", reason: {r.message}" if r.message else "") + "."))
         out.append(tables.solver_table(c, k))
         if pc is not None and r.found and r.metrics is not None:
-            diffs = [f"{tables.METRIC_LABELS[n].split(' [')[0].lower()} {r.metrics[i]:.4f} against {pc.metrics[n]:.{PRINTED_DECIMALS[n]}f}"
-                     for i, n in enumerate(METRIC_NAMES) if n in pc.metrics and metric_differs(n, r.metrics[i], pc.metrics[n])]
+            diffs = [f"{tables.METRIC_LABELS[n].split(' [')[0].lower()} {r.metrics[i]:.4f} against "
+                     f"{pc.metrics[n]:.{PRINTED_DECIMALS[n]}f}" for i, n in enumerate(METRIC_NAMES)
+                     if n in pc.metrics and metric_differs(n, r.metrics[i], pc.metrics[n])]
             if pc.F_paper is not None:
                 out.append(Para(verdict(p, r.objective_value, f"`{r.solver}`", pc.F_paper, pc.F_uncertainty, c.F_initial,
                                         certified=is_certified(r))))

@@ -20,6 +20,7 @@ import os
 import time
 from dataclasses import dataclass, field
 from importlib import metadata
+from pathlib import Path
 
 import numpy as np
 
@@ -171,7 +172,7 @@ def comparison_json(c: Comparison) -> dict:
     }
     return {
         "problem": p.name,
-        "problem_file": str(p.path),
+        "problem_file": display_path(p.path),
         "seed": c.seed,
         "versions": c.versions,
         "wall_time_s": c.wall_time_s,
@@ -180,6 +181,14 @@ def comparison_json(c: Comparison) -> dict:
         "results": [r.to_json(p) for r in c.results],
         "comparison": comp,
     }
+
+
+def display_path(path) -> str:
+    """A path relative to the current folder when it lies inside it (reports are committed)."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
 
 
 def ratio_pct(problem, tau_Nm) -> np.ndarray:

@@ -149,12 +149,14 @@ def convergence_figure(c: Comparison) -> Figure | None:
         ax.plot(gen, best, color="tab:blue", lw=1.6, label="best of generation")
         if c.F_best is not None:
             what = "certified optimum F*" if c.best_certified else "best found F*"
-            ax.axhline(c.F_best, color="k", ls="--", lw=1.0, label=f"{what} = {c.F_best:.5g}")
+            ax.axhline(c.F_best, color="k", ls="--", lw=1.0, label=f"{what} = {c.F_best:.7g}")
         _convergence_ylim(ax, best, mean, c.F_best, c.F_initial)
         ax.set_xlabel("generation")
         ax.set_ylabel(_flabel(p))
-        ax.set_title(f"{r.solver}: final F = {r.objective_value:.5g}" if r.objective_value is not None
-                     else f"{r.solver}: {r.status}", fontsize=10)
+        share = c.gaps[list(c.results).index(r)][1]
+        ax.set_title(f"{r.solver}: final F = {r.objective_value:.7g}"
+                     + (f", {100 * share:.3g} % of the possible improvement missed" if share is not None else "")
+                     if r.objective_value is not None else f"{r.solver}: {r.status}", fontsize=9)
         ax.grid(True, lw=0.3, alpha=0.5)
         handles, labels = ax.get_legend_handles_labels()
         handles.append(Patch(color="tab:green", alpha=0.35, label="feasible individuals (right axis)"))

@@ -77,14 +77,15 @@ def solvers_table(cases) -> Table:
                  "Every solver on every case: optimality gap against the certified optimum", key="solvers")
 
 
-def build_index(cases, wall_time_s: float, seed, trajectory_note: str = "") -> Document:
+def build_index(cases, wall_time_s: float, seed, trajectory_note: str = "", jobs: int = 1) -> Document:
     """cases: [(folder name, Comparison)] in order."""
     doc = Document("Reproducing Choi & Hong (2008): whole-body pushing posture of an 18-DOF humanoid")
     first: Comparison = cases[0][1]
     v = first.versions
     doc.add(Para("`posture-opt reproduce` ran the paper's three cases (problems/paper-case1..3.yaml) with every "
                  "solver profile: the paper's simple GA, a tuned GA, IPOPT and the certifying grid, "
-                 f"seed {seed}, in {wall_time_s:.1f} s (casadi {v.get('casadi')}, deap {v.get('deap')}, "
+                 f"seed {seed}, in {wall_time_s:.1f} s with {jobs} process{'es' if jobs > 1 else ''} "
+                 f"(casadi {v.get('casadi')}, deap {v.get('deap')}, "
                  f"ipopt {v.get('ipopt')}). Each case has its own report: "
                  + ", ".join(f"[{n}]({n}/report.md)" for n, _ in cases) + "."))
     doc.add(Heading("The cases"), cases_table(cases))
@@ -101,9 +102,9 @@ def build_index(cases, wall_time_s: float, seed, trajectory_note: str = "") -> D
     return doc
 
 
-def write_index(folder, cases, wall_time_s: float, seed, trajectory_note: str = "") -> dict:
+def write_index(folder, cases, wall_time_s: float, seed, trajectory_note: str = "", jobs: int = 1) -> dict:
     folder = Path(folder)
-    doc = build_index(cases, wall_time_s, seed, trajectory_note)
+    doc = build_index(cases, wall_time_s, seed, trajectory_note, jobs)
     paths = {"md": folder / "index.md", "html": folder / "index.html"}
     paths["md"].write_text(markdown.render(doc), encoding="utf-8")
     paths["html"].write_text(html.render(doc, folder), encoding="utf-8")

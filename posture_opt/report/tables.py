@@ -75,12 +75,13 @@ def design_table(problem) -> Table:
 
 def contacts_table(problem) -> Table:
     rows = []
+    solved = getattr(problem, "forces", "fixed") != "fixed"
     for c, t in zip(problem.robot.contacts, problem.contacts):
         pos = ", ".join(f"{x:.4f}" for x in t.position_m)
         rpy = ", ".join(f"{math.degrees(a):g}" for a in t.rpy_rad)
-        f = ", ".join(f"{x:g}" for x in t.force_N)
-        m = ", ".join(f"{x:g}" for x in t.moment_Nm)
-        rows.append((c.name, c.limb, f"({pos})", f"({rpy})", f"({f})", f"({m})"))
+        f = "solved from equilibrium" if solved else "(" + ", ".join(f"{x:g}" for x in t.force_N) + ")"
+        m = "solved from equilibrium" if solved else "(" + ", ".join(f"{x:g}" for x in t.moment_Nm) + ")"
+        rows.append((c.name, c.limb, f"({pos})", f"({rpy})", f, m))
     return Table(("Contact", "Limb", "Position [m]", "Roll, pitch, yaw [deg]", "Force on robot [N]", "Moment [Nm]"),
                  tuple(rows), "llllll", "Contacts, fixed in the world, and the fixed wrenches", key="contacts")
 
