@@ -46,6 +46,11 @@ def prepare_stage(out_dir) -> tuple[Path, Path]:
         if entries and not (target / MARKER).exists():
             raise _bad(out_dir, f"is a folder of other files ({len(entries)} entries, no {MARKER}); "
                                 "refusing to replace it")
+    for up in target.parents:
+        if up.exists():
+            if not up.is_dir():
+                raise _bad(out_dir, f"{up} is a file, not a folder")
+            break
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.stage-", dir=target.parent))

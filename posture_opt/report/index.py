@@ -8,7 +8,7 @@ from pathlib import Path
 from ..model.objectives import METRIC_NAMES
 from . import html, markdown, tables
 from .compare import Comparison
-from .doc import Bullets, Document, Heading, Para, Table
+from .doc import Bullets, Document, Figure, Heading, Para, Table
 from .paper import PRINTED_DECIMALS, units
 
 DASH = tables.DASH
@@ -77,7 +77,8 @@ def solvers_table(cases) -> Table:
                  "Every solver on every case: optimality gap against the certified optimum", key="solvers")
 
 
-def build_index(cases, wall_time_s: float, seed, trajectory_note: str = "", jobs: int = 1) -> Document:
+def build_index(cases, wall_time_s: float, seed, trajectory_note: str = "", jobs: int = 1,
+                trajectory_blocks=()) -> Document:
     """cases: [(folder name, Comparison)] in order."""
     doc = Document("Reproducing Choi & Hong (2008): whole-body pushing posture of an 18-DOF humanoid")
     first: Comparison = cases[0][1]
@@ -99,12 +100,17 @@ def build_index(cases, wall_time_s: float, seed, trajectory_note: str = "", jobs
     if notes:
         doc.add(Bullets(tuple(notes)))
     doc.add(Heading("Trajectory (case 3)"), Para(trajectory_note or "Not written."))
+    doc.add(*trajectory_blocks)
     return doc
 
 
 def write_index(folder, cases, wall_time_s: float, seed, trajectory_note: str = "", jobs: int = 1) -> dict:
+    """index.md and index.html; the case-3 trajectory's snapshot figure embedded when it was written."""
     folder = Path(folder)
-    doc = build_index(cases, wall_time_s, seed, trajectory_note, jobs)
+    snap = "case3/trajectory/snapshots"
+    blocks = [Figure(snap, "Case 3: side-view snapshots from the initial posture to the optimum (the paper's Fig. 11).")
+              ] if (folder / f"{snap}.png").exists() else []
+    doc = build_index(cases, wall_time_s, seed, trajectory_note, jobs, blocks)
     paths = {"md": folder / "index.md", "html": folder / "index.html"}
     paths["md"].write_text(markdown.render(doc), encoding="utf-8")
     paths["html"].write_text(html.render(doc, folder), encoding="utf-8")

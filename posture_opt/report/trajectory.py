@@ -53,7 +53,8 @@ def write_trajectory(problem, target_design, folder, target_label: str) -> tuple
     text = (f"From the initial posture to {target_label} along a straight line in (Px, Pz) with Ry on the same "
             f"normalized profile: {p.name} profile, {p.duration_s:g} s, {traj.n_steps} steps of {DEFAULT_DT_S:g} s, "
             f"path length {traj.path_length_m:.4f} m, peak speed {float(traj.speed_m_s.max()):.4f} m/s; "
-            + (f"**{bad} steps unreachable or over a torque limit** (marked in the CSV)." if bad
+            + (f"**{bad} step{'s' if bad > 1 else ''} unreachable or over a torque limit** (marked in the CSV"
+               + (f"; first: {traj.issues[0]['message']}" if traj.issues else "") + ")." if bad
                else "every step reachable within the torque limits.")
             + " Files: [trajectory.csv](trajectory/trajectory.csv), [summary.json](trajectory/summary.json).")
     blocks = [Heading("Trajectory to the optimum"), Para(text)]
