@@ -46,7 +46,8 @@ def save(fig: Figure, folder, stem: str) -> list[Path]:
     paths = [folder / f"{stem}.png", folder / f"{stem}.svg"]
     fig.savefig(paths[0], dpi=110)
     fig.set_layout_engine("none")  # the layout is settled by the first save: do not solve it again
-    fig.savefig(paths[1])
+    with matplotlib.rc_context({"svg.hashsalt": stem}):  # stable element ids: a re-run diffs only what changed
+        fig.savefig(paths[1], metadata={"Date": None})
     return paths
 
 
