@@ -259,3 +259,23 @@ def test_torque_limit_step_reported(tmp_path, capsys):
     kinds = {(i["kind"], i["joint"], i["limb"]) for i in summary["issues"]}
     assert kinds == {("torque_limit", "l_hip_pitch", "left_leg")}
     assert summary["failed_steps"] == 21  # |tau_9| stays above 50 Nm all the way (28 % of 189.8 = 53 Nm)
+
+
+def test_singular_target_has_finite_joint_speeds():
+    """Case 3's optimum has the arms exactly straight (reach margin 0): dq/dp is infinite there,
+    yet the approach has a finite joint speed, the one-sided limit of the exact IK angles."""
+    from conftest import PROBLEMS
+
+    p = load_problem(PROBLEMS / "paper-case3.yaml")
+    # a straight-arm pose: shoulder at the palm's height, 0.5 m behind it
+    ry = math.radians(4.0)
+    target = np.array([0.5164213562 - 0.5 - 0.1 * math.sin(ry), 0.7085786438 - 0.1 * math.cos(ry), ry])
+    assert p.evaluate(target)["reach_margin"][2] == pytest.approx(0.0, abs=1e-12)
+    tr = plan_trajectory(p, target, make_profile("trapezoid", 4.0), 0.2)
+    assert tr.ok and np.all(np.isfinite(tr.q_dot))
+    # against a backward difference of the exact angles just before the end
+    h = 1e-6
+    s_h = float(make_profile("trapezoid", 4.0).s(np.array([4.0 - h]))[0])
+    q_h = p.evaluate(p.initial_design + s_h * (target - p.initial_design))["q"]
+    np.testing.assert_allclose(tr.q_dot[-1], (tr.q[-1] - q_h) / h, atol=1e-3)
+    assert abs(tr.q_dot[-1][13]) > 0.1  # the right elbow arrives moving

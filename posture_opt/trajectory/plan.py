@@ -13,6 +13,11 @@ limb (negative reach margin, lateral mismatch, a joint past its position limit) 
 passes its limit |tau_i| > tau_max_i; ``issues`` names the time, limb or joint and value.
 At an unreachable step q is the IK's clamped answer (its limb misses the contact: the closure
 residual shows by how much), the torques are those of that q, and q_dot is NaN.
+At a reachable step where a limb is exactly straight (reach margin 0, as at case 3's optimum)
+dq/dp is infinite while p' may vanish, and the product is undefined: there q_dot is the
+one-sided limit, the difference quotient of the exact IK angles over h = 1e-7 T towards the
+inside of the time interval (the elbow of a straight-line approach arrives at the singular
+posture with a finite, non-zero speed, which this shows rather than hides).
 """
 
 from __future__ import annotations
@@ -83,6 +88,15 @@ def ik_velocity_function(problem) -> ca.Function:
                        ["q", "q_dot"])
 
 
+def _one_sided_q_dot(problem, profile, start, target, t_k, q_k) -> np.ndarray:
+    """The limit of q'(t) at a singular step, from the exact IK at t_k -/+ h (see the module doc)."""
+    T = profile.duration_s
+    h = 1e-7 * T * (-1.0 if t_k > T / 2 else 1.0)
+    s_h = float(profile.s(np.array([t_k + h]))[0])
+    q_h = problem.evaluate(start + s_h * (target - start))["q"]
+    return (q_h - q_k) / h
+
+
 def plan_trajectory(problem, target_design, profile: VelocityProfile, dt_s: float, start_design=None) -> Trajectory:
     """Sample the straight-line trajectory start -> target every dt_s (and at the end).
 
@@ -132,5 +146,7 @@ def plan_trajectory(problem, target_design, profile: VelocityProfile, dt_s: floa
         status.append(";".join(marks) if marks else "ok")
         if not reachable:  # dq/dpose does not exist where the IK clamps: no joint velocity
             q_dot[k] = np.nan
+        elif not np.all(np.isfinite(q_dot[k])):
+            q_dot[k] = _one_sided_q_dot(problem, profile, start, target, t[k], q[k])
     return Trajectory(problem.name, profile, t, s, sd, sdd, design, pose, pose_dot, L, s * L, sd * L, ev["q"], q_dot,
                       ev["tau_Nm"], ev["metrics"], closure_max, tuple(status), tuple(issues))
