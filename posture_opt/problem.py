@@ -147,6 +147,13 @@ class PostureProblem:
             pose[v.index] = x
         return pose
 
+    def pose_expr(self, design_sym):
+        """(6,) SX pose whose designed components are design_sym, the rest fixed numbers."""
+        pose = [ca.SX(float(v)) for v in self.fixed_pose]
+        for k, v in enumerate(self.design):
+            pose[v.index] = design_sym[k]
+        return ca.vertcat(*pose)
+
     def design_of_pose(self, pose) -> np.ndarray:
         return np.array([pose[v.index] for v in self.design])
 

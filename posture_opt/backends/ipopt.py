@@ -111,10 +111,7 @@ def build_nlp(problem, options: Options, profile_file: str = "profile"):
     n = problem.robot.n_joints
     d = ca.SX.sym("design", problem.n_design)
     q = ca.SX.sym("q", n)
-    pose = [ca.SX(float(v)) for v in problem.fixed_pose]
-    for k, v in enumerate(problem.design):
-        pose[v.index] = d[k]
-    pose = ca.vertcat(*pose)
+    pose = problem.pose_expr(d)
     dq = ca.vertcat(d, q)
 
     closure = problem.f("closure")(pose, q)

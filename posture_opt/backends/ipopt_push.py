@@ -71,10 +71,7 @@ def build_push_nlp(problem, options, profile_file: str = "profile"):
     d = ca.SX.sym("design", problem.n_design)
     q = ca.SX.sym("q", n)
     w = ca.SX.sym("w", slices[-1].stop)
-    pose = [ca.SX(float(v)) for v in problem.fixed_pose]
-    for k, v in enumerate(problem.design):
-        pose[v.index] = d[k]
-    pose = ca.vertcat(*pose)
+    pose = problem.pose_expr(d)
     dq = ca.vertcat(d, q)
 
     closure = problem.f("closure")(pose, q)
