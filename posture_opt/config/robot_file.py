@@ -14,7 +14,6 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from ..errors import InputError
 from .validate import Strict, validate
 from .yamlio import Document, load_yaml
 
@@ -24,8 +23,6 @@ Vec3 = tuple[float, float, float]
 def _offset(origin_m, length_m, what: str):
     if origin_m is not None and length_m is not None:
         raise ValueError(f"either origin_m or length_m for {what}, not both")
-    if length_m is not None and length_m <= 0:
-        raise ValueError(f"a positive link length in m (found {length_m})")
 
 
 class JointSpec(Strict):
@@ -157,7 +154,3 @@ def _check_tree(robot: RobotFile, doc: Document) -> None:
         cnames.add(c.name)
         if c.parent not in parent:
             raise doc.error(("contacts", i, "parent"), "a declared joint", f"'{c.parent}', which does not exist")
-
-
-def robot_error(doc: Document, key_path: tuple, expected: str, found: str) -> InputError:
-    return doc.error(key_path, expected, found)
