@@ -149,10 +149,7 @@ class PostureProblem:
 
     def pose_expr(self, design_sym):
         """(6,) SX pose whose designed components are design_sym, the rest fixed numbers."""
-        pose = [ca.SX(float(v)) for v in self.fixed_pose]
-        for k, v in enumerate(self.design):
-            pose[v.index] = design_sym[k]
-        return ca.vertcat(*pose)
+        return _pose_expr(self.design, self.fixed_pose, design_sym)
 
     def design_of_pose(self, pose) -> np.ndarray:
         return np.array([pose[v.index] for v in self.design])
@@ -202,6 +199,13 @@ class PostureProblem:
         if self.statics_objective:  # one re-solve of the parametrized statics program per design
             out = self._push_objective().fill(out, out["ik_violation"][:, 0] <= 0)
         return out
+
+
+def _pose_expr(design, fixed_pose, d):
+    pose = [ca.SX(float(v)) for v in fixed_pose]
+    for k, v in enumerate(design):
+        pose[v.index] = d[k]
+    return ca.vertcat(*pose)
 
 
 @lru_cache(maxsize=64)
@@ -338,10 +342,7 @@ def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective)
                             ["pose"], ["q", "reach_margin", "lateral_error_m", "limit_excess_rad"])
 
     d = ca.SX.sym("design", len(design))
-    pose_d = [ca.SX(float(v)) for v in fixed_pose]
-    for k, v in enumerate(design):
-        pose_d[v.index] = d[k]
-    pose_d = ca.vertcat(*pose_d)
+    pose_d = _pose_expr(design, fixed_pose, d)
     q_d, margin_d, lateral_d, excess_d = fns["ik"](pose_d)
     tau_d = fns["torques"](pose_d, q_d)
     tau_max = ca.DM(robot.torque_max_Nm)
