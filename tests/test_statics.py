@@ -13,6 +13,7 @@ from posture_opt.errors import InputError
 from posture_opt.problem import load_problem
 from posture_opt.statics import (Statics, fixed_force_imbalance, largest_push, posture_at_design, push_bisection,
                                  resolve_weight, statics_spec, torques_of)
+from posture_opt.statics.settings import resolve_statics
 
 from conftest import PROBLEMS
 
@@ -273,3 +274,88 @@ def test_command_feasible_push_text(capsys):
 def test_command_unreachable_pose(capsys):
     assert run_statics(PROBLEMS / "paper-initial.yaml", "--pose", "Px=0.15,Pz=0.8,Ry=15") == 2
     assert "not reachable" in capsys.readouterr().err
+
+
+# ---- where the command's settings come from: flags, then the statics block, then fallbacks ----
+
+def test_command_defaults_from_the_statics_block(capsys):
+    """push-max declares weight, direction, cone and torsion but no push force: the command takes
+    them from the file and analyses the largest push at the pose (just inside it), not 0 N."""
+    assert run_statics(PROBLEMS / "push-max.yaml", "--json") == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["weight_N"] == WEIGHT and doc["settings_source"] == {
+        "weight": "problem file", "push": "none declared", "direction": "problem file", "cone": "problem file",
+        "torsion": "problem file"}
+    top = doc["largest_push"]["value"]
+    assert top == pytest.approx(128.4035, abs=1e-3)
+    assert doc["push_N"] == pytest.approx(top * (1 - statics_cmd.DEFAULT_PUSH_MARGIN), rel=1e-12) and doc["push_N"] > 100
+    assert "largest push" in doc["push_source"]
+    dist = doc["distribution"]
+    assert dist["status"] == "optimal" and dist["push_N"] == pytest.approx(doc["push_N"], rel=1e-7)
+    assert dist["check"]["moment_balance_Nm"] < TOL
+    assert doc["fixed_forces"] is None and all(j["fixed_force_torque_Nm"] is None for j in dist["joints"])
+
+
+def statics_block(problem_copy, block):
+    path = problem_copy / "paper-initial.yaml"
+    edit(path, "constraints: [torque_limits, ik_exists]", f"statics: {block}\nconstraints: [torque_limits, ik_exists]")
+    return path
+
+
+BLOCK = "{weight_N: 340, push: {direction: [0.8, 0.6, 0], force_N: 70}, friction_cone: soc, torsion: false}"
+
+
+def test_command_statics_block_of_a_fixed_force_problem(capsys, problem_copy):
+    """Every setting from the block; the analysis really uses them: its largest push is the one
+    of a Statics built by hand with the block's cone, direction, torsion and weight."""
+    path = statics_block(problem_copy, BLOCK)
+    assert run_statics(path, "--json") == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert (doc["weight_N"], doc["push_N"], doc["cone"], doc["torsion_bounded"]) == (340.0, 70.0, "soc", False)
+    np.testing.assert_allclose(doc["push_direction"], [0.8, 0.6, 0.0], atol=1e-15)
+    assert set(doc["settings_source"].values()) == {"problem file"}
+    p = load_problem(path)
+    st = Statics(statics_spec(p, "soc", (0.8, 0.6, 0.0), torsion=False), p.robot.n_joints)
+    data = posture_at_design(p, p.initial_design)
+    expected = largest_push(st, data, 340.0)
+    assert expected.ok and doc["largest_push"]["value"] == pytest.approx(expected.value, rel=1e-9)
+    assert expected.value != pytest.approx(largest_push(Statics(statics_spec(p), 18), data, 340.0).value, rel=1e-3)
+    assert doc["distribution"]["status"] == st.distribute(data, 340.0, 70.0, "max_ratio").status == "optimal"
+
+
+def test_command_flags_override_the_statics_block(capsys, problem_copy):
+    path = statics_block(problem_copy, BLOCK)
+    assert run_statics(path, "--json", "--weight", "360", "--push", "50", "--direction", "1,0,0", "--cone", "pyramid",
+                       "--torsion") == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert (doc["weight_N"], doc["push_N"], doc["cone"], doc["torsion_bounded"]) == (360.0, 50.0, "pyramid", True)
+    assert doc["push_direction"] == [1.0, 0.0, 0.0] and set(doc["settings_source"].values()) == {"command line"}
+    p = load_problem(path)
+    ref = largest_push(Statics(statics_spec(p), 18), posture_at_design(p, p.initial_design), 360.0)
+    assert doc["largest_push"]["value"] == pytest.approx(ref.value, rel=1e-9)
+    assert run_statics(path, "--json", "--no-torsion", "--cone", "soc") == 0  # --no-torsion over a block's true
+    assert json.loads(capsys.readouterr().out)["torsion_bounded"] is False
+
+
+@pytest.mark.parametrize("block, weight, push, sources", [
+    (None, 360.0, 160.0, ("carried by the fixed contact forces", "the fixed palm forces", "default")),
+    # a block's unwritten keys take the schema's defaults (pyramid): still the block's values
+    ("{push: {force_N: 90}}", 360.0, 90.0, ("carried by the fixed contact forces", "problem file", "problem file")),
+    ("{weight_N: 300, friction_cone: soc}", 300.0, 160.0, ("problem file", "the fixed palm forces", "problem file")),
+], ids=["no-block", "push-only", "weight-and-cone"])
+def test_resolve_statics_fallbacks(problem_copy, block, weight, push, sources):
+    """Fixed-force problems: what the block leaves out falls back to the fixed forces' load and push."""
+    path = problem_copy / "paper-initial.yaml" if block is None else statics_block(problem_copy, block)
+    cfg = resolve_statics(load_problem(path))
+    assert (cfg.weight_N, cfg.push_N) == (weight, pytest.approx(push))
+    assert (cfg.weight_source, cfg.push_source, cfg.sources["cone"]) == sources
+    assert cfg.push_direction == (1.0, 0.0, 0.0) and cfg.torsion is True
+
+
+def test_resolve_statics_equilibrium_problem():
+    p = load_problem(PROBLEMS / "push-max.yaml")
+    cfg = resolve_statics(p)
+    assert cfg.push_N is None and cfg.push_source == "none declared" and cfg.weight_N == WEIGHT
+    assert resolve_statics(p, push_N=12.0, cone="soc").push_N == 12.0
+    with pytest.raises(InputError, match="non-zero length"):
+        resolve_statics(p, push_direction=(0.0, 0.0, 0.0))

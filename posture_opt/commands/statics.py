@@ -7,15 +7,24 @@ that hold it with the least loaded joint (or least sum of squared ratios); and t
 within torque limits, friction and balance, with what each constraint family costs.
 
 Conventions (posture_opt/statics/contacts.py): wrenches act on the robot, world frame, at the
-contact points; the push is the robot's force on the object along --direction (default +x),
-the object's reaction on the palms being opposite. Defaults: --weight is the problem's weight
-if it declares one, else the vertical load its fixed forces carry (360 N in the paper's files);
---push is the push of the problem's fixed palm forces (160 N). Exit 0 with the statuses printed
-(an infeasible push is an answer); 2 for bad input or an unreachable pose.
+contact points; the push is the robot's force on the object along the push direction, the
+object's reaction on the palms being opposite.
+
+Defaults (posture_opt/statics/settings.py): every flag left out is taken from the problem
+file's ``statics:`` block (weight_N, push.force_N, push.direction, friction_cone, torsion); what
+the block does not say falls back to: the vertical load the fixed forces carry (weight; 360 N
+in the paper's files), the push of the fixed palm forces (forces: fixed; 160 N), +x, pyramid,
+torsion bounded. An equilibrium problem that declares no push force (push-max.yaml) is analysed
+under its largest push at the pose, P*, less DEFAULT_PUSH_MARGIN * max(|P*|, 1 N): at P* itself
+the feasible wrenches are a single face, which an interior-point solver reports as
+``optimal_inaccurate``; just inside it they are the least-loading wrenches that hold the largest
+push. The output names each setting's source. Exit 0 with the statuses printed (an infeasible
+push is an answer); 2 for bad input or an unreachable pose.
 """
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
 
@@ -23,8 +32,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..problem import load_problem
-from ..statics import (FAMILIES, Statics, check_wrenches, fixed_force_imbalance, largest_push, posture_at_design,
-                       push_of, resolve_weight, statics_spec)
+from ..statics import FAMILIES, Statics, check_wrenches, fixed_force_imbalance, largest_push, posture_at_design, statics_spec
+from ..statics.settings import resolve_statics
 from ..summary import design_dict, pose_dict, unreachable_limbs
 from .common import format_table, parse_pose_arg, print_json
 
@@ -33,17 +42,21 @@ def register(sub) -> None:
     p = sub.add_parser("statics", help="contact forces from equilibrium, and the largest push, at a body pose")
     p.add_argument("problem", help="problem YAML file")
     p.add_argument("--pose", help="design values, e.g. Px=0.1,Pz=0.7,Ry=-5 (m, deg); default: the initial pose")
-    p.add_argument("--weight", type=float, help="body weight mg [N] at the COG (default: see above)")
-    p.add_argument("--push", type=float, help="push on the object [N] (default: that of the fixed palm forces)")
-    p.add_argument("--direction", default="1,0,0", help="direction the robot pushes, world X,Y,Z (default 1,0,0)")
-    p.add_argument("--cone", choices=["pyramid", "soc"], default="pyramid",
-                   help="friction cones: inscribed 4-face pyramid (LP) or second-order cone")
+    p.add_argument("--weight", type=float, help="body weight mg [N] at the COG (default: the problem's statics.weight_N, "
+                   "else the vertical load of its fixed forces)")
+    p.add_argument("--push", type=float, help="push on the object [N] (default: the problem's statics.push.force_N, else "
+                   "the fixed palm forces' push, else the largest push at the pose)")
+    p.add_argument("--direction", help="direction the robot pushes, world X,Y,Z (default: statics.push.direction, else 1,0,0)")
+    p.add_argument("--cone", choices=["pyramid", "soc"],
+                   help="friction cones: inscribed 4-face pyramid (LP) or second-order cone (default: "
+                   "statics.friction_cone, else pyramid)")
     p.add_argument("--objective", choices=["max_ratio", "sum_squares"], default="max_ratio",
                    help="distribution objective: least max torque ratio, or least sum of squared ratios")
     p.add_argument("--mu-sole", type=float, help="friction coefficient of the soles (default: file, else 0.6)")
     p.add_argument("--mu-palm", type=float, help="friction coefficient of the palms (default: file, else 0.5)")
     p.add_argument("--foot", help="sole support rectangle LENGTH,WIDTH [m] (default: the robot file's)")
-    p.add_argument("--no-torsion", action="store_true", help="do not bound the soles' torsion moment")
+    p.add_argument("--torsion", action=argparse.BooleanOptionalAction, default=None,
+                   help="bound the soles' torsion moment |m_z| (default: statics.torsion, else bounded)")
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     p.set_defaults(func=run)
 
@@ -58,29 +71,24 @@ def _vector(text: str, key: str, n: int) -> list[float]:
     return values
 
 
-def default_weight(problem, weight_N) -> tuple[float, str]:
-    """(weight, source): given, declared by the problem, or carried by the fixed forces."""
-    if weight_N is not None or getattr(problem, "weight_N", None) is not None:
-        return resolve_weight(problem, weight_N), "given" if weight_N is not None else "problem file"
-    total = problem.wrenches[:3].sum(axis=1)
-    if total[2] > 0 and np.all(np.abs(total[:2]) <= 1e-9 * total[2]):
-        return float(total[2]), "carried by the fixed contact forces"
-    raise InputError(str(problem.path), "weight", "a body weight: --weight N (the problem declares none, and "
-                     "its fixed forces carry no vertical load)", f"net fixed force {total.tolist()} N")
+DEFAULT_PUSH_MARGIN = 1e-6  # relative: the default push of an equilibrium problem, just inside its largest push
 
 
 def analyse(problem, design, weight_N, push_N, spec, objective="max_ratio") -> dict:
-    """Everything the command prints, as numbers (None where a status is not optimal)."""
+    """Everything the command prints, as numbers (None where a status is not optimal).
+    ``push_N`` None: the largest push at the pose, less DEFAULT_PUSH_MARGIN (0 N when there is
+    none); the push used is ``out["push_N"]``."""
     data = posture_at_design(problem, design)
     statics = Statics(spec, problem.robot.n_joints)
-    imb = fixed_force_imbalance(problem, data, weight_N)
-    out = {"data": data, "imbalance": imb,
-           "balance_only": statics.distribute(data, weight_N, push_N, "feasibility", drop=("torque_limits",)),
-           "distribution": statics.distribute(data, weight_N, push_N, objective),
-           "largest_push": largest_push(statics, data, weight_N),
+    top = largest_push(statics, data, weight_N)
+    out = {"data": data, "imbalance": fixed_force_imbalance(problem, data, weight_N), "largest_push": top,
            "largest_push_relaxed": {f: largest_push(statics, data, weight_N, drop=(f,), diagnose=False)
                                     for f in FAMILIES}}
-    d = out["distribution"]
+    if push_N is None:
+        push_N = top.value - DEFAULT_PUSH_MARGIN * max(abs(top.value), 1.0) if top.ok else 0.0
+    out["push_N"] = push_N
+    out["balance_only"] = statics.distribute(data, weight_N, push_N, "feasibility", drop=("torque_limits",))
+    d = out["distribution"] = statics.distribute(data, weight_N, push_N, objective)
     out["check"] = check_wrenches(spec, data, d.W_world, weight_N, push_N) if d.ok else None
     return out
 
@@ -88,14 +96,14 @@ def analyse(problem, design, weight_N, push_N, spec, objective="max_ratio") -> d
 def run(args) -> int:
     problem = load_problem(args.problem)
     design = parse_pose_arg(problem, args.pose) if args.pose else problem.initial_design
-    weight, weight_source = default_weight(problem, args.weight)
+    if args.push is not None and (not math.isfinite(args.push) or args.push < 0):
+        raise InputError("command line", "--push", "a push >= 0 in N", repr(args.push))
+    cfg = resolve_statics(problem, args.weight, args.push,
+                          None if args.direction is None else _vector(args.direction, "--direction", 3),
+                          args.cone, args.torsion)
     mu = {k: v for k, v in (("sole", args.mu_sole), ("palm", args.mu_palm)) if v is not None}
     support = {"sole": _vector(args.foot, "--foot", 2)} if args.foot else None
-    spec = statics_spec(problem, args.cone, _vector(args.direction, "--direction", 3), mu, support,
-                        torsion=not args.no_torsion)
-    push = args.push if args.push is not None else push_of(spec, problem.wrenches)
-    if not math.isfinite(push) or push < 0:
-        raise InputError("command line", "--push", "a push >= 0 in N", repr(push))
+    spec = statics_spec(problem, cfg.cone, cfg.push_direction, mu, support, torsion=cfg.torsion)
     ev = problem.evaluate(design)
     bad = unreachable_limbs(problem, ev)
     if bad:
@@ -103,8 +111,8 @@ def run(args) -> int:
             print(f"error: {args.problem}: pose {design_dict(problem, design)} is not reachable: {u['limb']} "
                   f"({u['contact']}): {u['reason']}", file=sys.stderr)
         return 2
-    res = analyse(problem, design, weight, push, spec, args.objective)
-    doc = to_json(problem, spec, design, weight, weight_source, push, res)
+    res = analyse(problem, design, cfg.weight_N, cfg.push_N, spec, args.objective)
+    doc = to_json(problem, spec, design, cfg, res)
     if args.json:
         print_json(doc)
     else:
@@ -129,31 +137,45 @@ def _result_json(spec, r, joints=None) -> dict:
     return out
 
 
-def to_json(problem, spec, design, weight, weight_source, push, res) -> dict:
+def _push_source(cfg, res) -> str:
+    if cfg.push_N is not None:
+        return cfg.push_source
+    top = res["largest_push"]
+    if top.ok:
+        return f"none declared: the largest push at this pose, {top.value:.6g} N, less {DEFAULT_PUSH_MARGIN:g} relative"
+    return f"none declared, and the largest push is {top.status}: 0 N"
+
+
+def to_json(problem, spec, design, cfg, res) -> dict:
     data, imb = res["data"], res["imbalance"]
-    tau_fixed = np.array(problem.evaluate(design)["tau_Nm"])
+    tiny_N = 1e-6 * cfg.weight_N  # a normal force below this carries no meaningful CoP or friction use
+    fixed = problem.forces == "fixed"  # under equilibrium the file has no fixed forces to compare
+    tau_fixed = np.array(problem.f("torques")(data.pose, data.q)).ravel()
     dist = _result_json(spec, res["distribution"], problem.robot.joints)
     if res["distribution"].ok:
         for j, item in zip(problem.robot.joints, dist["joints"]):
-            item["fixed_force_torque_Nm"] = float(tau_fixed[j.index])
+            item["fixed_force_torque_Nm"] = float(tau_fixed[j.index]) if fixed else None
         for k, (c, item) in enumerate(zip(spec.contacts, dist["contacts"])):
             f, m = data.R_world_c[k].T @ np.array(item["force_N"]), data.R_world_c[k].T @ np.array(item["moment_Nm"])
             item["normal_force_N"] = float(f[2])
-            item["friction_use"] = float(np.hypot(f[0], f[1]) / (c.mu * f[2])) if c.mu * f[2] > 1e-9 else None
+            item["friction_use"] = float(np.hypot(f[0], f[1]) / (c.mu * f[2])) if c.mu * f[2] > tiny_N else None
             if c.surface:
-                item["cop_local_m"] = [float(-m[1] / f[2]), float(m[0] / f[2])] if f[2] > 1e-9 else None
+                item["cop_local_m"] = [float(-m[1] / f[2]), float(m[0] / f[2])] if f[2] > tiny_N else None
         dist["check"] = res["check"]
     return {
         "problem": problem.name,
         "pose": pose_dict(data.pose),
         "design": design_dict(problem, design),
-        "weight_N": weight, "weight_source": weight_source,
-        "push_N": push, "push_direction": spec.push_direction.tolist(), "cone": spec.cone,
+        "weight_N": cfg.weight_N, "weight_source": cfg.weight_source,
+        "push_N": res["push_N"], "push_source": _push_source(cfg, res),
+        "push_direction": spec.push_direction.tolist(), "cone": spec.cone, "torsion_bounded": spec.torsion,
+        "settings_source": dict(cfg.sources),
         "contacts": [{"name": c.name, "kind": c.kind, "mu": c.mu,
                       "support_m": [2 * c.half_length_m, 2 * c.half_width_m] if c.surface else None}
                      for c in spec.contacts],
+        "forces": problem.forces,
         "fixed_forces": {"net_force_N": imb["net_force_N"].tolist(), "net_moment_about_cog_Nm": imb["net_moment_Nm"].tolist(),
-                         "tipping_backward_Nm": imb["tipping_backward_Nm"]},
+                         "tipping_backward_Nm": imb["tipping_backward_Nm"]} if fixed else None,
         "balance_without_torque_limits": _result_json(spec, res["balance_only"]),
         "distribution": dist,
         "largest_push": _result_json(spec, res["largest_push"], problem.robot.joints),
@@ -178,14 +200,19 @@ def render_text(doc: dict) -> str:
     pose = ", ".join(f"{k}={v:.6g}" for k, v in doc["pose"].items())
     d = doc["push_direction"]
     mus = ", ".join(f"{c['name']} {c['mu']:g}" for c in doc["contacts"])
+    src = doc["settings_source"]
     L = [f"problem {doc['problem']}: body pose {pose}",
-         f"weight {doc['weight_N']:g} N ({doc['weight_source']}); push {doc['push_N']:g} N along "
-         f"({d[0]:g}, {d[1]:g}, {d[2]:g}); cones {doc['cone']}; mu {mus}", ""]
+         f"weight {doc['weight_N']:g} N ({doc['weight_source']}); push {doc['push_N']:.6g} N ({doc['push_source']})",
+         f"push direction ({d[0]:g}, {d[1]:g}, {d[2]:g}) ({src['direction']}); cones {doc['cone']} ({src['cone']}); "
+         f"torsion {'bounded' if doc['torsion_bounded'] else 'free'} ({src['torsion']}); mu {mus}", ""]
     ff = doc["fixed_forces"]
-    L.append("fixed contact forces + weight: net force (" + ", ".join(f"{v:.4g}" for v in ff["net_force_N"])
-             + ") N, net moment about the COG (" + ", ".join(f"{v:.4g}" for v in ff["net_moment_about_cog_Nm"])
-             + f") Nm: tips the robot {'backward' if ff['tipping_backward_Nm'] >= 0 else 'forward'} by "
-             f"{abs(ff['tipping_backward_Nm']):.2f} Nm")
+    if ff is None:
+        L.append("no fixed contact forces (forces: equilibrium): the wrenches below are solved")
+    else:
+        L.append("fixed contact forces + weight: net force (" + ", ".join(f"{v:.4g}" for v in ff["net_force_N"])
+                 + ") N, net moment about the COG (" + ", ".join(f"{v:.4g}" for v in ff["net_moment_about_cog_Nm"])
+                 + f") Nm: tips the robot {'backward' if ff['tipping_backward_Nm'] >= 0 else 'forward'} by "
+                 f"{abs(ff['tipping_backward_Nm']):.2f} Nm")
     L.append(f"balance under {doc['push_N']:g} N (friction, feet, no torque limits): "
              + _status_line(doc["balance_without_torque_limits"]))
     dist = doc["distribution"]
@@ -197,10 +224,11 @@ def render_text(doc: dict) -> str:
                 for c in dist["contacts"]]
         L.append(format_table(["contact", "fx", "fy", "fz [N]", "mx", "my", "mz [Nm]", "friction use", "CoP [m]"], rows,
                               "lrrrrrrrl"))
-        rows = [[j["number"], j["name"], f"{j['torque_Nm']:.3f}", f"{j['fixed_force_torque_Nm']:.3f}",
+        fixed = ff is not None
+        rows = [[j["number"], j["name"], f"{j['torque_Nm']:.3f}", *([f"{j['fixed_force_torque_Nm']:.3f}"] if fixed else []),
                  f"{j['torque_max_Nm']:.1f}", f"{100 * j['ratio']:.2f}"] for j in dist["joints"]]
-        L += ["", format_table(["no.", "joint", "torque [Nm]", "fixed-force [Nm]", "max [Nm]", "ratio [%]"], rows,
-                               "rlrrrr"),
+        head = ["no.", "joint", "torque [Nm]", *(["fixed-force [Nm]"] if fixed else []), "max [Nm]", "ratio [%]"]
+        L += ["", format_table(head, rows, "rlrrrr" if fixed else "rlrrr"),
               f"largest torque ratio {100 * max(j['ratio'] for j in dist['joints']):.2f} %"]
     lp = doc["largest_push"]
     L += ["", f"largest push: {_fmt(lp['value'], '.2f')} N ({_status_line(lp)})"]

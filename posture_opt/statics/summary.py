@@ -11,42 +11,32 @@ At the design's posture (joints from the analytic IK):
   their torques and max ratio (status and None numbers when not optimal);
 - ``largest_push_N``: the largest push within balance, friction, CoP and torque limits.
 
-Weight: the problem's ``statics.weight_N``, else the vertical load its fixed forces carry
-(360 N in the paper's files). Push P0: ``statics.push.force_N``, else that of the fixed palm
-forces (160 N). Cones, direction, torsion from the statics block, else pyramid, +x, bounded.
+Settings from :func:`posture_opt.statics.settings.resolve_statics` (no caller overrides):
+weight the problem's ``statics.weight_N``, else the vertical load its fixed forces carry
+(360 N in the paper's files); push P0 ``statics.push.force_N``, else that of the fixed palm
+forces (160 N); cones, direction, torsion from the statics block, else pyramid, +x, bounded.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InputError
 from .contacts import posture_at_design, push_of, statics_spec
 from .equilibrium import Statics
 from .push import fixed_force_imbalance, largest_push
-
-
-def _weight(problem) -> tuple[float, str]:
-    if problem.weight_N is not None:
-        return float(problem.weight_N), "problem file"
-    total = problem.wrenches[:3].sum(axis=1)
-    if total[2] > 0 and np.all(np.abs(total[:2]) <= 1e-9 * total[2]):
-        return float(total[2]), "carried by the fixed contact forces"
-    raise InputError(str(problem.path), "statics.weight_N", "a body weight (the fixed forces carry no vertical load)",
-                     f"net fixed force {total.tolist()} N")
+from .settings import resolve_statics
 
 
 def statics_summary(problem, design, statics: Statics | None = None) -> dict:
     """The statics of ``design`` (n_design,) for a fixed-force ``problem``; plain floats/lists
     (JSON-ready), None where a solve is not optimal (its status says why). ``statics``: a
     :class:`Statics` to reuse across calls (built from the problem when None)."""
-    s = problem.statics
-    cone, direction, torsion = ("pyramid", (1.0, 0.0, 0.0), True) if s is None else (
-        s.friction_cone, s.push_direction, s.torsion)
-    spec = statics_spec(problem, cone, direction, torsion=torsion)
+    cfg = resolve_statics(problem)
+    cone = cfg.cone
+    spec = statics_spec(problem, cone, cfg.push_direction, torsion=cfg.torsion)
     st = statics or Statics(spec, problem.robot.n_joints)
-    weight, weight_source = _weight(problem)
-    push = float(s.push_force_N) if s is not None and s.push_force_N is not None else push_of(spec, problem.wrenches)
+    weight, weight_source = cfg.weight_N, cfg.weight_source
+    push = cfg.push_N if cfg.push_N is not None else push_of(spec, problem.wrenches)
     data = posture_at_design(problem, design)
     ev = problem.evaluate(design)
     out = {"weight_N": weight, "weight_source": weight_source, "push_N": push, "push_direction": list(spec.push_direction),
