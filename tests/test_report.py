@@ -113,7 +113,7 @@ def test_versions_stated(report):
         assert f"{lib} {v[lib]}" in report["md"]
 
 
-FIGURES = ("posture", "torque_ratio", "convergence", "landscape_1d", "landscape_2d")
+FIGURES = ("posture", "torque_ratio", "convergence", "landscape_1d", "landscape_2d", "statics_torques")
 
 
 @pytest.mark.parametrize("stem", FIGURES)
@@ -221,6 +221,91 @@ def test_paper_sentence(report):
     assert paper["objective_from_metrics"] == pytest.approx(57.47)
     assert paper["verdict"] in report["md"]
     assert "better" in paper["verdict"] or "agree" in paper["verdict"]
+
+
+# ---- statics section (issue 6): numbers equal results.json, cross-checked by hand ---------------
+def _statics_rows(md):
+    t = _table(md, "Statics per posture")
+    return t, {r[0]: dict(zip(t["headers"], r)) for r in t["rows"]}
+
+
+def test_statics_table_equals_json(report):
+    js = report["json"]
+    t, rows = _statics_rows(report["md"])
+    postures = [("initial posture (A)", js["initial"]["statics"])] + [(r["solver"], r["statics"]) for r in js["results"]]
+    assert [r[0] for r in t["rows"]] == [name for name, _ in postures]
+    for name, st in postures:
+        row = rows[name]
+        if st is None:  # the failed solver: no posture, dashes
+            assert name == "ga-broken" and set(list(row.values())[1:]) == {"—"}
+            continue
+        pf = st["paper_forces"]
+        assert _num(row["Fixed-force max ratio [%]"]) == pytest.approx(100 * pf["fixed_max_ratio"], abs=5e-3)
+        assert row["Balanced under 160 N (cones, feet)"] == ("yes" if pf["balance_feasible"] else "no")
+        assert _num(row["Largest push [N]"]) == pytest.approx(pf["largest_push_N"], abs=5e-3)
+        assert _num(row["Equilibrium push P_eq [N]"].split()[0]) == pytest.approx(pf["held"]["push_N"], abs=5e-3)
+        assert _num(row["Equilibrium max ratio [%]"]) == pytest.approx(100 * pf["held"]["max_ratio"], abs=5e-3)
+        assert _num(row["Net moment of the fixed forces, about y [Nm]"]) == pytest.approx(
+            pf["imbalance"]["net_moment_Nm"][1], abs=5e-3)
+        # P_eq: the paper's push where the posture holds it, else just under the largest push
+        assert pf["held"]["push_N"] == pytest.approx(min(pf["push_N"], pf["largest_push_N"]), rel=2e-6)
+
+
+def test_statics_joint_table_equals_json(report):
+    js = report["json"]
+    t = _table(report["md"], "Joint torques at the initial posture")
+    best = js["comparison"]["best_solver"]
+    blocks = {"initial": js["initial"]["statics"]["paper_forces"],
+              best: next(r for r in js["results"] if r["solver"] == best)["statics"]["paper_forces"]}
+    for name, pf in blocks.items():
+        i_fix = t["headers"].index(f"{name}: fixed forces [Nm]")
+        i_eq = next(i for i, h in enumerate(t["headers"]) if h.startswith(f"{name}: equilibrium at"))
+        for row in t["rows"]:
+            j = int(row[0]) - 1
+            assert _num(row[i_fix]) == pytest.approx(pf["fixed_torques_Nm"][j], abs=5e-5)
+            assert _num(row[i_eq]) == pytest.approx(pf["held"]["torques_Nm"][j], abs=5e-5)
+
+
+def test_statics_by_hand(report):
+    """Independent of posture_opt.statics: the fixed torques are the Result's; the moment of the
+    fixed forces about the COG by cross products; the equilibrium wrenches balance the weight and
+    the push, and map to their torques through the problem's torque_map."""
+    p = load_problem(ROOT / "problems" / "paper-case3.yaml")
+    js = report["json"]
+    for res in [None] + js["results"]:
+        st = (js["initial"] if res is None else res)["statics"]
+        if st is None:
+            continue
+        pf = st["paper_forces"]
+        d = np.array([st["design"]["Px"], st["design"]["Pz"], math.radians(st["design"]["Ry_deg"])])
+        ev = p.evaluate(d)
+        tau = ev["tau_Nm"] if res is None else np.array([j["torque_Nm"] for j in res["joints"]])
+        assert np.allclose(pf["fixed_torques_Nm"], tau, atol=1e-9)
+        cog = p.pose_of(d)[:3]
+        moment = sum(np.cross(c.position_m - cog, c.force_N) + c.moment_Nm for c in p.contacts)
+        assert np.allclose(pf["imbalance"]["net_moment_Nm"], moment, atol=1e-9)
+        assert np.allclose(pf["imbalance"]["net_force_N"], sum(c.force_N for c in p.contacts) - [0, 0, 360], atol=1e-9)
+        W = np.array(pf["held"]["wrenches_world"]).T  # (6, n_contacts), on the robot, at the contacts
+        points = np.array([c.position_m for c in p.contacts]).T
+        assert np.allclose(W[:3].sum(axis=1), [0, 0, pf["weight_N"]], atol=1e-6)
+        assert np.allclose(sum(np.cross(points[:, k] - cog, W[:3, k]) + W[3:, k] for k in range(W.shape[1])), 0,
+                           atol=1e-6)
+        palms = [k for k, c in enumerate(p.robot.contacts) if c.kind == "palm"]
+        assert -W[0, palms].sum() == pytest.approx(pf["held"]["push_N"], abs=1e-6)
+        tau_eq = np.array(p.f("torque_map")(ev["pose"], ev["q"], W)).ravel()
+        assert np.allclose(tau_eq, pf["held"]["torques_Nm"], atol=1e-6)
+        assert np.max(np.abs(tau_eq) / p.torque_max_Nm) == pytest.approx(pf["held"]["max_ratio"], abs=1e-9)
+
+
+def test_statics_sentences_at_the_initial_posture(report):
+    md = report["md"]
+    pf = report["json"]["initial"]["statics"]["paper_forces"]
+    assert pf["imbalance"]["net_moment_Nm"][1] == pytest.approx(-113.3726, abs=1e-4)  # MODEL.md: about 113 Nm
+    assert "tips the robot backward (top towards -x) by 113.37 Nm" in md
+    assert pf["balance_feasible"] is False and pf["largest_push_N"] == pytest.approx(128.4035, abs=1e-3)
+    assert "Under 160 N, no wrenches within the friction cones and the feet balance the robot" in md
+    assert "friction, cop or balance" in md  # the families that bind, from balance_binding
+    assert set(pf["balance_binding"]) == {"friction", "cop", "balance"}
 
 
 # ---- the paper's objective from its metrics: an identity, checked at our own postures ---------
@@ -374,6 +459,21 @@ def test_reproduce_on_small_profiles(tmp_path, capsys, fast_figures):
             row = next(r for r in t["rows"] if r[0] == case and r[1].startswith("F = "))
             col = t["headers"].index(f"{res['solver']} (B)")
             assert float(row[col]) == pytest.approx(res["objective"]["value"], abs=5e-7)
+    # the index's statics table is the case reports' statics at F*
+    t = _table(index, "Statics at each case's optimum")
+    for case in ("case1", "case2", "case3"):
+        js = json.loads((out / case / "results.json").read_text())
+        row = dict(zip(t["headers"], next(r for r in t["rows"] if r[0].startswith(f"[{case}]"))))
+        best = next(r for r in js["results"] if r["solver"] == js["comparison"]["best_solver"])
+        pf = best["statics"]["paper_forces"]
+        assert row["F* from"] == best["solver"]
+        assert _num(row["Largest push at F* [N]"]) == pytest.approx(pf["largest_push_N"], abs=5e-3)
+        assert _num(row["Largest push, initial posture [N]"]) == pytest.approx(
+            js["initial"]["statics"]["paper_forces"]["largest_push_N"], abs=5e-3)
+        assert _num(row["Equilibrium max ratio at F* [%]"]) == pytest.approx(100 * pf["held"]["max_ratio"], abs=5e-3)
+        assert "## Statics" in (out / case / "report.md").read_text()
+    assert "## Extra: the largest push (push-max)" in index
+    assert "posture-opt compare problems/push-max.yaml" in index  # how to regenerate it
     assert "## Trajectory (case 3)" in index
     assert (out / "case3" / "trajectory" / "trajectory.csv").exists()
     assert "## Trajectory to the optimum" in (out / "case3" / "report.md").read_text()

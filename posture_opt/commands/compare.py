@@ -17,6 +17,7 @@ from ..problem import load_problem
 from ..report.atomic import atomic_dir, prepare_stage
 from ..report.case import terminal_table, write_case_report
 from ..report.compare import run_comparison
+from ..report.statics_section import terminal_text as statics_text
 
 
 def register(sub) -> None:
@@ -54,4 +55,7 @@ def run(args) -> int:
         write_case_report(c, folder)
     print(f"{problem.name}: {len(profiles)} solvers, seed {args.seed}; report in {args.out}/report.html")
     print(terminal_table(c))
+    line = statics_text(c)
+    if line:
+        print(line)
     return 0 if any(r.found for r in c.results) else 3

@@ -22,6 +22,7 @@ from ..report.compare import build_comparison, run_comparison
 from ..report.index import write_index
 from ..report.trajectory import write_trajectory
 from ..report.tables import design_fmt
+from ..report.statics_section import terminal_text as statics_text
 from .compare import load_inputs, progress
 
 CASES = ("case1", "case2", "case3")
@@ -67,8 +68,8 @@ def inputs(root: Path):
 def run_case(case: str, problem, profiles, seed, folder: Path):
     """Solve one case and write its report (and, for case 3, the trajectory) into folder.
 
-    Returns (results, wall time [s], trajectory note): plain data, cheap to send back from a
-    worker process; the caller rebuilds the identical Comparison with build_comparison.
+    Returns (results, wall time [s], trajectory note, statics): plain data, cheap to send back
+    from a worker process; the caller rebuilds the identical Comparison with build_comparison.
     """
     print(f"{case} ({problem.name}):", file=sys.stderr)
     c = run_comparison(problem, profiles, seed, on_result=progress)
@@ -81,7 +82,7 @@ def run_case(case: str, problem, profiles, seed, folder: Path):
         else:
             note = "No trajectory: no solver found a feasible posture for case 3."
     write_case_report(c, folder, extra)
-    return c.results, c.wall_time_s, note
+    return c.results, c.wall_time_s, note, c.statics
 
 
 def _run_case_in_worker(case, problem_path, solver_paths, seed, folder):
@@ -117,9 +118,9 @@ def run(args) -> int:
     stage = prepare_stage(args.out)  # an unwritable OUT fails here, before any solving
     with atomic_dir(args.out, stage) as folder:
         done = run_all(jobs_in, args.seed, folder, jobs)
-        cases = [(case, build_comparison(problem, results, args.seed, wall))
-                 for (case, problem, _, _), (results, wall, _) in zip(jobs_in, done)]
-        traj_note = " ".join(note for _, _, note in done if note)
+        cases = [(case, build_comparison(problem, results, args.seed, wall, statics))
+                 for (case, problem, _, _), (results, wall, _, statics) in zip(jobs_in, done)]
+        traj_note = " ".join(note for _, _, note, _ in done if note)
         write_index(folder, cases, time.perf_counter() - t0, args.seed, traj_note, jobs)
     wall = time.perf_counter() - t0
     for case, c in cases:
@@ -127,5 +128,6 @@ def run(args) -> int:
               f"F initial {c.F_initial:.6f}" + (f", paper's GA {c.paper.F_paper:.6f}" if c.paper and c.paper.F_paper
                                                is not None else ""))
         print(terminal_table(c))
+        print(statics_text(c))
     print(f"\nreproduce: {len(cases)} cases in {wall:.1f} s ({jobs} processes); index in {args.out}/index.html")
     return 0 if all(c.best is not None for _, c in cases) else 3

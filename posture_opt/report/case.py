@@ -11,46 +11,71 @@ import json
 from pathlib import Path
 
 from . import figures as figs
-from . import html, markdown, tables
-from .compare import Comparison, comparison_json, display_path, is_certified
+import numpy as np
+
+from . import html, markdown, statics_section, tables
+from .compare import Comparison, comparison_json, display_path, is_certified, with_statics
 from .doc import Bullets, Document, Figure, Heading, Para
 from ..model.objectives import METRIC_NAMES
 from .paper import PRINTED_DECIMALS, metric_differs, verdict
 
-SECTION_TITLES = ("Problem", "Software", "Summary", "Optimality gap", "Against the paper", "Results per solver",
-                  "Figures", "Joint angles and torques")
+SECTION_TITLES = ("Problem", "Software", "Summary", "Optimality gap", "Against the paper", "Statics",
+                  "Results per solver", "Figures", "Joint angles and torques")
 
 
-def make_figures(c: Comparison, folder) -> list[Figure]:
-    """Draw and save every figure; returns the Figure blocks in report order."""
+def _wrenches(c: Comparison) -> list | None:
+    """Per result, the contact wrenches (6, n_contacts) to draw: under a statics objective those of
+    its largest push (the problem has no fixed forces); None: the problem's fixed forces."""
+    st = c.statics
+    if not c.problem.statics_objective or st is None:
+        return None
+    out = []
+    for blk in st["results"]:
+        W = (blk or {}).get("push", {}).get("wrenches_world") if blk else None
+        out.append(None if W is None else np.asarray(W, float).T)
+    return out
+
+
+def make_figures(c: Comparison, folder, sl=None) -> list[Figure]:
+    """Draw and save every figure; returns the Figure blocks in report order. sl: the landscape
+    slices (figures.slices), computed here when not given."""
     blocks = []
-    f = figs.posture_figure(c)
+    statics_obj = bool(c.problem.statics_objective)
+    f = figs.posture_figure(c, _wrenches(c))
     figs.save(f, folder, "figures/posture")
+    forces = ("the contact wrenches of each posture's largest push (solved from equilibrium) as arrows, at half the "
+              "fixed forces' scale"
+              if statics_obj else "contact forces on the robot as arrows")
     blocks.append(Figure("figures/posture", "Side view (x-z) of the initial posture (grey) and each solver's optimum; "
-                         "right limbs solid, left dashed, contact forces on the robot as arrows (the paper's "
-                         "Figs. 4 and 8a-10a)."))
+                         f"right limbs solid, left dashed, {forces} (the paper's Figs. 4 and 8a-10a)."))
     f = figs.torque_ratio_figure(c)
     figs.save(f, folder, "figures/torque_ratio")
+    tau = (" The torques are the equilibrium ones: those of the contact wrenches that realize each posture's largest "
+           "push." if statics_obj else "")
     blocks.append(Figure("figures/torque_ratio", "Torque ratio 100 |τ|/τmax of every joint, initial posture against "
-                         "each optimum; the dashed line is the limit (the paper's Figs. 8b-10b)."))
+                         "each optimum; the dashed line is the limit (the paper's Figs. 8b-10b)." + tau))
     f = figs.convergence_figure(c)
     if f is not None:
         figs.save(f, folder, "figures/convergence")
         blocks.append(Figure("figures/convergence", "GA convergence: best and mean objective of the feasible "
                              "individuals per generation, the number feasible (right axis), and the optimum F* as "
                              "a dashed line."))
-    sl = figs.slices(c)
+    sl = figs.slices(c) if sl is None else sl
     f = figs.landscape_1d_figure(c, sl)
     figs.save(f, folder, "figures/landscape_1d")
+    n1, n2 = figs.landscape_resolution(c.problem)
+    cost = (f" One linear program per point (the largest push), so the slices are coarser: {n1} points over each "
+            "bound and as many in each zoom." if statics_obj else "")
     blocks.append(Figure("figures/landscape_1d", "The objective along each design variable through the optimum "
-                         "(the others held there); grey: infeasible (IK fails or a torque over its limit)."))
+                         "(the others held there); grey: infeasible (IK fails or a torque over its limit)." + cost))
     pair = figs.important_pair(sl)
     if pair is not None:
-        f = figs.landscape_2d_figure(c, pair)
+        f = figs.landscape_2d_figure(c, pair, n2)
         figs.save(f, folder, "figures/landscape_2d")
         names = " and ".join(c.problem.design[k].name for k in pair)
+        cost = f" A coarse {n2} x {n2} grid: one linear program per point." if statics_obj else ""
         blocks.append(Figure("figures/landscape_2d", f"The objective over {names}, the two variables along which it "
-                             "varies most, with the rest held at the optimum; hatched: infeasible."))
+                             "varies most, with the rest held at the optimum; hatched: infeasible." + cost))
     return blocks
 
 
@@ -141,7 +166,9 @@ def binding_text(c: Comparison) -> str:
     return text
 
 
-def _paper_blocks(c: Comparison) -> list:
+def _paper_blocks(c: Comparison, statics=None) -> list:
+    if statics is not None and statics.paper_blocks:
+        return list(statics.paper_blocks)
     pc = c.paper
     out = [Heading("Against the paper")]
     if pc is None:
@@ -178,7 +205,8 @@ def _solver_blocks(c: Comparison) -> list:
     return out
 
 
-def build_document(c: Comparison, figure_blocks, extra_blocks=()) -> Document:
+def build_document(c: Comparison, figure_blocks, extra_blocks=(), statics=None) -> Document:
+    """The report; statics: a statics_section.StaticsSection (its blocks after "Against the paper")."""
     p = c.problem
     doc = Document(f"Solver comparison: {p.name}")
     b = c.best
@@ -188,7 +216,10 @@ def build_document(c: Comparison, figure_blocks, extra_blocks=()) -> Document:
     doc.add(Para(lead + f" Solvers ran in {c.wall_time_s:.2f} s in total (seed {c.seed})."))
     doc.add(*_problem_blocks(c), *_software_blocks(c))
     doc.add(Heading("Summary"), tables.summary_table(c))
-    doc.add(*_gap_blocks(c), *_paper_blocks(c), *_solver_blocks(c))
+    doc.add(*_gap_blocks(c), *_paper_blocks(c, statics))
+    if statics is not None:
+        doc.add(*statics.blocks)
+    doc.add(*_solver_blocks(c))
     doc.add(Heading("Figures"), *figure_blocks)
     doc.add(*extra_blocks)
     doc.add(Heading("Joint angles and torques"), tables.joints_table(c, "angle"), tables.joints_table(c, "torque"))
@@ -199,12 +230,16 @@ def write_case_report(c: Comparison, folder, extra_blocks=()) -> dict:
     """Write report.md, report.html, results.json and the figures into folder; returns the paths."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    fig_blocks = make_figures(c, folder)
-    doc = build_document(c, fig_blocks, extra_blocks)
+    if c.statics is None:
+        c = with_statics(c)
+    sl = figs.slices(c)
+    fig_blocks = make_figures(c, folder, sl)
+    stat = statics_section.section(c, c.statics, folder, sl)
+    doc = build_document(c, fig_blocks, extra_blocks, stat)
     paths = {"md": folder / "report.md", "html": folder / "report.html", "json": folder / "results.json"}
     paths["md"].write_text(markdown.render(doc), encoding="utf-8")
     paths["html"].write_text(html.render(doc, folder), encoding="utf-8")
-    paths["json"].write_text(json.dumps(comparison_json(c), indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    paths["json"].write_text(json.dumps(comparison_json(c, stat.comparison_json), indent=2, allow_nan=False) + "\n", encoding="utf-8")
     return paths
 
 

@@ -18,7 +18,7 @@ import glob
 import math
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import metadata
 from pathlib import Path
 
@@ -45,6 +45,7 @@ class Comparison:
     versions: dict
     wall_time_s: float
     notes: tuple = field(default_factory=tuple)
+    statics: dict | None = None  # statics_section.compute: JSON-ready statics of every posture
 
     @property
     def best(self) -> Result | None:
@@ -65,8 +66,9 @@ def better(problem, a: float, b: float) -> bool:
     return sense_sign(problem) * (a - b) > 0
 
 
-def build_comparison(problem, results, seed=None, wall_time_s: float = 0.0) -> Comparison:
-    """The comparison of already computed results (see the module docstring)."""
+def build_comparison(problem, results, seed=None, wall_time_s: float = 0.0, statics: dict | None = None) -> Comparison:
+    """The comparison of already computed results (see the module docstring); ``statics``: an
+    earlier ``statics_section.compute`` of the same results (kept as is)."""
     results = tuple(results)
     init = problem.evaluate(problem.initial_design)
     F_init = float(init["objective"][0])
@@ -96,12 +98,21 @@ def build_comparison(problem, results, seed=None, wall_time_s: float = 0.0) -> C
                              "local optimum, not exact")
     pc = paper.compare(problem, results[best] if best is not None else None, F_init, certified)
     return Comparison(problem, results, seed, init, F_init, best, certified, tuple(gaps), pc, library_versions(),
-                      wall_time_s, tuple(notes))
+                      wall_time_s, tuple(notes), statics)
 
 
-def run_comparison(problem, profiles, seed=None, on_result=None) -> Comparison:
+def with_statics(c: Comparison, profiles=()) -> Comparison:
+    """c with its statics computed (statics_section.compute; profiles: for a statics objective,
+    the certifying ones also solve the paper's cases)."""
+    from . import statics_section
+
+    return replace(c, statics=statics_section.compute(c, profiles, c.seed))
+
+
+def run_comparison(problem, profiles, seed=None, on_result=None, statics: bool = True) -> Comparison:
     """Run every profile (``posture_opt.solve.run_profile``: a backend exception becomes a
-    ``failed`` Result) and compare; on_result(result) is called after each solver."""
+    ``failed`` Result) and compare; on_result(result) is called after each solver. statics: also
+    compute the statics of every posture (``Comparison.statics``; its time is not in wall_time_s)."""
     from ..solve import run_profile
 
     t0 = time.perf_counter()
@@ -111,7 +122,8 @@ def run_comparison(problem, profiles, seed=None, on_result=None) -> Comparison:
         results.append(r)
         if on_result is not None:
             on_result(r)
-    return build_comparison(problem, results, seed, time.perf_counter() - t0)
+    c = build_comparison(problem, results, seed, time.perf_counter() - t0)
+    return with_statics(c, profiles) if statics else c
 
 
 # ---- versions ------------------------------------------------------------------------------
@@ -153,10 +165,12 @@ def _f(x):
     return None if x is None or not math.isfinite(float(x)) else float(x)
 
 
-def comparison_json(c: Comparison) -> dict:
+def comparison_json(c: Comparison, statics_extra: dict | None = None) -> dict:
     """results.json: the problem in brief, versions, the initial posture, every Result in its
-    ``solve --json`` form, and the comparison block."""
+    ``solve --json`` form (each with its ``statics`` block), and the comparison block (with the
+    statics that belong to no single posture: ``statics_extra``, from statics_section.section)."""
     p = c.problem
+    st = c.statics
     best = c.best
     comp = {
         "objective": {"name": p.objective.name, "sense": p.objective.sense},
@@ -169,7 +183,11 @@ def comparison_json(c: Comparison) -> dict:
                   "gap_objective_units": _f(g), "gap_share": _f(sh)} for r, (g, sh) in zip(c.results, c.gaps)],
         "notes": list(c.notes),
         "paper": c.paper.to_json() if c.paper else None,
+        "statics": statics_extra,
     }
+    results = [r.to_json(p) for r in c.results]
+    for k, res in enumerate(results):
+        res["statics"] = st["results"][k] if st else None
     return {
         "problem": p.name,
         "problem_file": display_path(p.path),
@@ -177,8 +195,8 @@ def comparison_json(c: Comparison) -> dict:
         "versions": c.versions,
         "wall_time_s": c.wall_time_s,
         "initial": {"design": design_dict(p, p.initial_design), "metrics": metrics_dict(c.initial["metrics"]),
-                    "objective": _f(c.F_initial)},
-        "results": [r.to_json(p) for r in c.results],
+                    "objective": _f(c.F_initial), "statics": st["initial"] if st else None},
+        "results": results,
         "comparison": comp,
     }
 

@@ -26,7 +26,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
-from ..plotting.side_view import add_legend, draw_posture  # noqa: E402
+from ..plotting.side_view import FORCE_SCALE_M_PER_N, add_legend, draw_posture  # noqa: E402
 from ..backends.base import FEASIBILITY_TOL  # noqa: E402
 from .compare import Comparison  # noqa: E402
 from .paper import units  # noqa: E402
@@ -34,8 +34,12 @@ from .compare import ratio_pct  # noqa: E402
 
 N_SLICE = 241  # points per 1-D slice
 N_CONTOUR = 101  # points per axis of the 2-D contour
+# a statics objective costs one linear program per point (~5 ms): coarser landscapes
+N_SLICE_STATICS = 61
+N_CONTOUR_STATICS = 31
 ZOOM_SHARE = 0.05  # the zoomed 1-D slices span the optimum +- this share of each variable's range
 INFEASIBLE_COLOR = "0.82"
+STATICS_FORCE_SCALE = 0.5  # solved wrenches (one sole may carry ~450 N): shorter arrows than the fixed forces
 SOLVER_COLORS = ("C0", "C1", "C2", "C4", "C5", "C6", "C8", "C9")  # no red (the forces) and no grey (the initial)
 
 
@@ -63,8 +67,15 @@ def _flabel(problem) -> str:
 
 
 # ---- postures --------------------------------------------------------------------------------
-def posture_figure(c: Comparison) -> Figure:
+def landscape_resolution(problem) -> tuple[int, int]:
+    """(points per 1-D slice, points per axis of the 2-D contour) for this problem's objective."""
+    return (N_SLICE_STATICS, N_CONTOUR_STATICS) if problem.statics_objective else (N_SLICE, N_CONTOUR)
+
+
+def posture_figure(c: Comparison, wrenches=None) -> Figure:
+    """wrenches: per result, (6, n_contacts) forces to draw instead of the problem's fixed ones (or None)."""
     p = c.problem
+    W_of = {id(r): w for r, w in zip(c.results, wrenches)} if wrenches is not None else {}
     found = [r for r in c.results if r.design is not None and r.q is not None]
     panels = found or [None]
     ncol = min(2, len(panels))
@@ -77,7 +88,8 @@ def posture_figure(c: Comparison) -> Figure:
                      forces=r is None, scene=True, legend=False, lw=1.6)
         if r is not None:
             draw_posture(ax, p, p.pose_of(r.design), r.q, label=f"{r.solver} (B)", color=solver_color(c, r), forces=True,
-                         scene=False, legend=False)
+                         scene=False, legend=False, wrenches=W_of.get(id(r)),
+                         force_scale_m_per_N=FORCE_SCALE_M_PER_N * (STATICS_FORCE_SCALE if id(r) in W_of else 1.0))
             ax.set_title(f"{r.solver} ({r.status}): " + ", ".join(_design_text(p, r.design)), fontsize=9)
         else:
             ax.set_title("initial posture (no solver found a posture)", fontsize=9)
@@ -201,7 +213,7 @@ def _feasible_objective(out) -> np.ndarray:
     return np.where(ok, F, np.nan)
 
 
-def slices(c: Comparison, n: int = N_SLICE, zoom_share: float = ZOOM_SHARE) -> list[dict]:
+def slices(c: Comparison, n: int | None = None, zoom_share: float = ZOOM_SHARE) -> list[dict]:
     """Per design variable k, through the centre x0 (the optimum) with the others held there:
 
     ``grid``/``F`` over the whole bound [l_k, u_k] and ``zoom_grid``/``zoom_F`` over
@@ -209,6 +221,7 @@ def slices(c: Comparison, n: int = N_SLICE, zoom_share: float = ZOOM_SHARE) -> l
     F is NaN where infeasible; ``span`` = the range of the feasible F over the whole bound.
     """
     p = c.problem
+    n = landscape_resolution(p)[0] if n is None else n
     x0 = landscape_center(c)
     out = []
     for k, v in enumerate(p.design):
@@ -304,8 +317,9 @@ def landscape_1d_figure(c: Comparison, sl: list[dict]) -> Figure:
     return fig
 
 
-def landscape_2d_figure(c: Comparison, pair: tuple[int, int], n: int = N_CONTOUR) -> Figure:
+def landscape_2d_figure(c: Comparison, pair: tuple[int, int], n: int | None = None) -> Figure:
     p = c.problem
+    n = landscape_resolution(p)[1] if n is None else n
     i, j = pair
     vi, vj = p.design[i], p.design[j]
     x0 = landscape_center(c)

@@ -3,6 +3,7 @@ the paper's Tables 6-8 (index.md and a self-contained index.html)."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from ..model.objectives import METRIC_NAMES
@@ -77,8 +78,63 @@ def solvers_table(cases) -> Table:
                  "Every solver on every case: optimality gap against the certified optimum", key="solvers")
 
 
+def statics_table(cases) -> Table:
+    """Per case: the statics of the initial posture and of F* (statics_section.compute)."""
+    rows = []
+    P0 = None
+    for name, c in cases:
+        st = c.statics
+        init = st["initial"]["paper_forces"] if st and st["initial"] else None
+        b = st["results"][c.best_index] if st and c.best_index is not None else None
+        pf = b["paper_forces"] if b else None
+        P0 = P0 or (pf or init or {}).get("push_N")
+        rows.append((f"[{name}]({name}/report.md#statics)", c.best.solver if c.best else DASH,
+                     _pct(pf and pf["fixed_max_ratio"]), tables.fnum(pf and pf["held"]["push_N"], 2),
+                     _pct(pf and pf["held"]["max_ratio"]), ("yes" if pf["balance_feasible"] else "no") if pf else DASH,
+                     tables.fnum(pf and pf["imbalance"]["net_moment_Nm"][1], 2),
+                     tables.fnum(init and init["largest_push_N"], 2), tables.fnum(pf and pf["largest_push_N"], 2)))
+    P0 = 160.0 if P0 is None else P0
+    return Table(("Case", "F* from", "Fixed-force max ratio at F* [%]", "Equilibrium push P_eq [N]",
+                  "Equilibrium max ratio at F* [%]", f"Balanced under {P0:g} N at F*",
+                  "Net moment of the fixed forces at F*, about y [Nm]", "Largest push, initial posture [N]",
+                  "Largest push at F* [N]"), tuple(rows), "ll" + "r" * 3 + "l" + "r" * 3,
+                 "Statics at each case's optimum F*: the paper's fixed forces against whole-body equilibrium "
+                 "(P_eq: the paper's push where F* holds it, else the largest push it holds)", key="statics")
+
+
+def _pct(x) -> str:
+    return tables.fnum(None if x is None else 100.0 * x, 2)
+
+
+PUSH_MAX_COMMAND = ("posture-opt compare problems/push-max.yaml --solver solvers/ipopt.yaml "
+                    "--solver solvers/grid-coarse.yaml --solver solvers/ga-tuned.yaml --out reports/push-max")
+
+
+def push_max_blocks(folder) -> list:
+    """The committed push-max report beside this folder (``../push-max``): linked and summarized
+    from its results.json when present; how to regenerate it either way."""
+    here = Path(folder).parent / "push-max"
+    how = (f"It is a committed extra, not part of `reproduce` (which keeps to the paper's three cases); regenerate "
+           f"it from the repository root with `{PUSH_MAX_COMMAND}`.")
+    try:
+        js = json.loads((here / "results.json").read_text(encoding="utf-8"))
+        rows = js["comparison"]["statics"]["push_table"]
+        F = js["comparison"]["best_value"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return [Heading("Extra: the largest push (push-max)"),
+                Para("The push-max report (issue 6: the posture that pushes hardest, contact forces from "
+                     "equilibrium) is not beside this folder. " + how)]
+    paper = [r for r in rows if r["kind"] in ("initial", "case") and r["largest_push_N"] is not None]
+    more = "; ".join(f"{r['posture'].replace(' (Table 2)', '')} {r['largest_push_N']:.2f} N "
+                     f"(+{r['more_N']:.2f} N, +{r['more_pct']:.1f} %)" for r in paper)
+    return [Heading("Extra: the largest push (push-max)"),
+            Para(f"[push-max](../push-max/report.md) maximizes the push itself, the contact forces solved from "
+                 f"whole-body statics at every posture: its optimum holds {F:.2f} N, more than the paper's postures: "
+                 f"{more}. " + how)]
+
+
 def build_index(cases, wall_time_s: float, seed, trajectory_note: str = "", jobs: int = 1,
-                trajectory_blocks=()) -> Document:
+                trajectory_blocks=(), extra_blocks=()) -> Document:
     """cases: [(folder name, Comparison)] in order."""
     doc = Document("Reproducing Choi & Hong (2008): whole-body pushing posture of an 18-DOF humanoid")
     first: Comparison = cases[0][1]
@@ -99,8 +155,14 @@ def build_index(cases, wall_time_s: float, seed, trajectory_note: str = "", jobs
     notes = [f"{n}: {x}" for n, c in cases for x in c.notes]
     if notes:
         doc.add(Bullets(tuple(notes)))
+    if all(c.statics for _, c in cases):
+        doc.add(Heading("Statics"),
+                Para("The paper's fixed forces balance forces but not moments; each case report's Statics section "
+                     "solves the contact wrenches from whole-body equilibrium instead (weight, friction cones, the "
+                     "feet, torque limits) and gives the largest push."), statics_table(cases))
     doc.add(Heading("Trajectory (case 3)"), Para(trajectory_note or "Not written."))
     doc.add(*trajectory_blocks)
+    doc.add(*extra_blocks)
     return doc
 
 
@@ -110,7 +172,7 @@ def write_index(folder, cases, wall_time_s: float, seed, trajectory_note: str = 
     snap = "case3/trajectory/snapshots"
     blocks = [Figure(snap, "Case 3: side-view snapshots from the initial posture to the optimum (the paper's Fig. 11).")
               ] if (folder / f"{snap}.png").exists() else []
-    doc = build_index(cases, wall_time_s, seed, trajectory_note, jobs, blocks)
+    doc = build_index(cases, wall_time_s, seed, trajectory_note, jobs, blocks, push_max_blocks(folder))
     paths = {"md": folder / "index.md", "html": folder / "index.html"}
     paths["md"].write_text(markdown.render(doc), encoding="utf-8")
     paths["html"].write_text(html.render(doc, folder), encoding="utf-8")

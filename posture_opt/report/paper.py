@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from ..model.objectives import METRIC_NAMES
 
 PRINTED_DECIMALS = {"sum_torque_Nm": 4, "sum_torque_ratio_pct": 2, "min_remaining_torque_Nm": 2, "sum_deviation": 4}
-OBJECTIVE_UNITS = {"min_remaining_torque": "Nm", "sum_torque": "Nm"}
+OBJECTIVE_UNITS = {"min_remaining_torque": "Nm", "sum_torque": "Nm", "max_push_force": "N"}
 
 _FORMULAS = {
     "rate_of_remaining_torque": (("sum_torque_ratio_pct", "sum_deviation"),
