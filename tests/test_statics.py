@@ -359,3 +359,93 @@ def test_resolve_statics_equilibrium_problem():
     assert resolve_statics(p, push_N=12.0, cone="soc").push_N == 12.0
     with pytest.raises(InputError, match="non-zero length"):
         resolve_statics(p, push_direction=(0.0, 0.0, 0.0))
+
+
+# ---- the direct path: Clarabel on cvxpy's once-compiled data, against Problem.solve ---------
+
+@pytest.fixture(scope="module")
+def references(problem):
+    return {cone: Statics(statics_spec(problem, cone), problem.robot.n_joints, direct=False) for cone in CONES}
+
+
+def same_result(fast, ref, scale):
+    assert fast.status == ref.status and fast.path == "direct" and ref.path == "cvxpy", (fast, ref)
+    if ref.ok:
+        assert fast.value == pytest.approx(ref.value, rel=1e-6, abs=1e-9)
+        np.testing.assert_allclose(fast.W_world, ref.W_world, rtol=1e-6, atol=1e-6 * scale)
+        np.testing.assert_allclose(fast.tau_Nm, ref.tau_Nm, rtol=1e-6, atol=1e-6 * scale)
+    else:
+        assert fast.value is None and fast.W_world is None and fast.tau_Nm is None
+
+
+@pytest.mark.parametrize("objective, push_share, drop", [
+    ("max_push", None, ()), ("max_ratio", 0.6, ()), ("feasibility", 0.6, ()), ("feasibility", 1.5, ()),
+    ("max_push", None, ("torque_limits",)), ("max_ratio", 1.2, ("cop",)),
+], ids=["max_push", "max_ratio", "feasible", "infeasible", "max_push-no-limits", "max_ratio-no-cop"])
+@pytest.mark.parametrize("cone", CONES)
+def test_direct_path_equals_cvxpy(solvers, references, postures, cone, objective, push_share, drop):
+    for data in postures:
+        push = None if push_share is None else push_share * largest_push(references[cone], data, WEIGHT).value
+        fast = solvers[cone].solve(data, WEIGHT, push, objective, drop)
+        same_result(fast, references[cone].solve(data, WEIGHT, push, objective, drop), WEIGHT)
+    if push_share == 1.5:
+        assert fast.status == "infeasible"
+
+
+def test_direct_data_is_cvxpy_data(solvers, postures):
+    """The affine map theta -> (q, A, b) reproduces cvxpy's own problem data at each posture."""
+    import cvxpy as cp
+
+    for cone, st in solvers.items():
+        prog = st.program("max_push")
+        fast = st.direct_solver(prog)
+        for data in postures:
+            prog.set_posture(data, WEIGHT, None)
+            ref, _, _ = prog.problem.get_problem_data(cp.CLARABEL)
+            q, A, b = fast.data(prog.theta.value)
+            np.testing.assert_array_equal(q, ref["c"])
+            np.testing.assert_array_equal(b, ref["b"])
+            np.testing.assert_array_equal(A.toarray(), ref["A"].toarray())
+
+
+def test_solve_batch_equals_solve(solvers, references, postures):
+    for cone in CONES:
+        batch = solvers[cone].solve_batch(postures, WEIGHT, None, "max_push")
+        for data, fast in zip(postures, batch):
+            same_result(fast, references[cone].solve(data, WEIGHT, None, "max_push"), WEIGHT)
+
+
+def test_direct_non_optimal_is_never_a_number(problem, postures):
+    """An iteration limit: the direct solver returns its status and no x; Statics then asks the
+    reference path (same limit: user_limit too) and reports "failed" without numbers."""
+    st = Statics(statics_spec(problem), problem.robot.n_joints, solvers=("CLARABEL",),
+                 solver_opts={"CLARABEL": {"max_iter": 1}})
+    prog = st.program("max_push")
+    prog.set_posture(postures[0], WEIGHT, None)
+    raw, x = st.direct_solver(prog).solve(prog.theta.value)
+    assert raw == "user_limit" and x is None
+    for r in st.solve_batch(postures[:3], WEIGHT, None, "max_push"):
+        assert r.status == "failed" and r.raw_status == "user_limit" and r.path == "cvxpy"
+        assert r.value is None and r.push_N is None and r.W_world is None and r.tau_Nm is None
+    ok = Statics(statics_spec(problem), problem.robot.n_joints)
+    fail = ok.solve(postures[0], WEIGHT, 1e4, "feasibility")  # far beyond the largest push
+    assert (fail.status, fail.path, fail.value, fail.W_world) == ("infeasible", "direct", None, None)
+
+
+def test_quadratic_objective_goes_through_cvxpy(solvers, references, postures):
+    st = solvers["pyramid"]
+    r = st.solve(postures[1], WEIGHT, 50.0, "sum_squares")
+    assert r.path == "cvxpy" and not st.direct_solver(st.program("sum_squares")).supported
+    # both through Problem.solve; cvxpy's warm-started Clarabel keeps its first problem's scaling
+    assert r.value == pytest.approx(references["pyramid"].solve(postures[1], WEIGHT, 50.0, "sum_squares").value,
+                                    rel=1e-6)
+
+
+def test_posture_batch_is_posture_data(problem, postures):
+    from posture_opt.statics.contacts import PostureBatch, posture_data
+
+    batch = PostureBatch(problem)([d.pose for d in postures], [d.q for d in postures])
+    for d, b in zip(postures, batch):
+        r = posture_data(problem, d.pose, d.q)
+        for name in ("pose", "q", "p_cog_m", "R_world_c", "p_world_c", "J_c"):
+            np.testing.assert_array_equal(getattr(b, name), getattr(r, name))

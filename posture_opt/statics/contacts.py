@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import casadi as ca
 import numpy as np
 
 from ..errors import InputError
@@ -177,6 +178,41 @@ def posture_data(problem, pose, q, ik_ok: bool = True) -> PostureData:
     J = [np.array(j) for j in (J if isinstance(J, (tuple, list)) else [J])]
     return PostureData(pose, q, pose[:3].copy(), np.array([t[:3, :3] for t in T]), np.array([t[:3, 3] for t in T]),
                        np.array(J), problem.torque_max_Nm.astype(float), bool(ik_ok))
+
+
+class PostureBatch:
+    """``fk`` and ``jacobians`` of many postures in ONE mapped CasADi call.
+
+    One Function stacks, per posture, vec(T_world_c) for every contact then vec(J_c) (CasADi's
+    vec is column-major), mapped over N postures (maps cached by N); __call__(poses (N, 6),
+    qs (N, n)) -> N PostureData, the same numbers as :func:`posture_data` at each (pose, q)."""
+
+    MAX_MAPS = 128  # distinct batch sizes kept (a GA's reachable count varies per generation)
+
+    def __init__(self, problem):
+        self.n_c, self.n = len(problem.robot.contacts), problem.robot.n_joints
+        self.tau_max = problem.torque_max_Nm.astype(float)
+        pose, q = ca.SX.sym("pose", 6), ca.SX.sym("q", self.n)
+        T, J = problem.f("fk")(pose, q), problem.f("jacobians")(pose, q)
+        T, J = (list(v) if isinstance(v, (tuple, list)) else [v] for v in (T, J))
+        self._fn = ca.Function("posture_stack", [pose, q], [ca.vertcat(*[ca.vec(t) for t in T + J])])
+        self._maps: dict = {}
+
+    def __call__(self, poses, qs, ik_ok: bool = True) -> list[PostureData]:
+        poses, qs = np.atleast_2d(np.asarray(poses, float)), np.atleast_2d(np.asarray(qs, float))
+        N = poses.shape[0]
+        if N == 0:
+            return []
+        if N not in self._maps:
+            if len(self._maps) >= self.MAX_MAPS:
+                self._maps.clear()
+            self._maps[N] = self._fn.map(N)
+        out = np.array(self._maps[N](poses.T, qs.T)).T  # (N, 16 n_c + 6 n n_c)
+        k = 16 * self.n_c
+        T = out[:, :k].reshape(N, self.n_c, 4, 4).transpose(0, 1, 3, 2)  # undo the column-major vec
+        J = out[:, k:].reshape(N, self.n_c, self.n, 6).transpose(0, 1, 3, 2)
+        return [PostureData(poses[i].copy(), qs[i].copy(), poses[i, :3].copy(), T[i, :, :3, :3].copy(),
+                            T[i, :, :3, 3].copy(), J[i].copy(), self.tau_max, bool(ik_ok)) for i in range(N)]
 
 
 def posture_at_design(problem, design) -> PostureData:

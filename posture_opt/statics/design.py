@@ -28,14 +28,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from .contacts import PostureData, statics_spec
+from .contacts import PostureBatch, PostureData, statics_spec
 from .equilibrium import Statics
 
 NO_BALANCE_VIOLATION = 1.0
 
 
 class PushObjective:
-    """The largest-push evaluator of one problem (built once, cached by the problem)."""
+    """The largest-push evaluator of one problem (built once, cached by the problem).
+
+    A batch (``fill``) takes the kinematics of all its reachable postures in one mapped CasADi
+    call (contacts.PostureBatch) and the largest-push programs' parameters all at once
+    (Statics.solve_batch: Clarabel directly on cvxpy's once-compiled data, direct.py), then
+    solves one program per posture."""
 
     def __init__(self, problem):
         s = problem.statics
@@ -43,22 +48,23 @@ class PushObjective:
         self.statics = Statics(self.spec, problem.robot.n_joints)
         self.weight_N = float(problem.weight_N)
         self.tau_max = problem.torque_max_Nm.astype(float)
-        self._fk, self._jac, self._metrics = problem.f("fk"), problem.f("jacobians"), problem.f("metrics")
-        self._n_c = len(problem.contacts)
+        self._postures = PostureBatch(problem)
+        self._metrics = problem.f("metrics")
 
     def at(self, pose, q) -> dict:
         """P* and its torques at one posture: objective [N], tau_Nm (n,), violation, status."""
-        T = self._fk(pose, q)
-        J = self._jac(pose, q)
-        T = [np.array(t) for t in (T if isinstance(T, (tuple, list)) else [T])]
-        J = [np.array(j) for j in (J if isinstance(J, (tuple, list)) else [J])]
-        pose = np.asarray(pose, float).ravel()
-        data = PostureData(pose, np.asarray(q, float).ravel(), pose[:3].copy(), np.array([t[:3, :3] for t in T]),
-                           np.array([t[:3, 3] for t in T]), np.array(J), self.tau_max, True)
-        return self.at_data(data)
+        return self.at_data(self._postures(pose, q)[0])
 
     def at_data(self, data: PostureData) -> dict:
-        r = self.statics.solve(data, self.weight_N, None, "max_push")
+        return self._answer(data, self.statics.solve(data, self.weight_N, None, "max_push"))
+
+    def many(self, poses, qs) -> list[dict]:
+        """:meth:`at` at each row of poses (N, 6), qs (N, n), batched."""
+        datas = self._postures(poses, qs)
+        return [self._answer(d, r) for d, r in zip(datas, self.statics.solve_batch(datas, self.weight_N, None,
+                                                                                      "max_push"))]
+
+    def _answer(self, data: PostureData, r) -> dict:
         if r.ok:
             v = max(0.0, -r.value / self.weight_N)
             return {"objective": r.value, "tau_Nm": r.tau_Nm, "violation": v, "status": "optimal"}
@@ -81,8 +87,8 @@ class PushObjective:
         obj = np.full((N, 1), np.nan)
         tau = np.full((N, n), np.nan)
         viol = np.zeros((N, 1))
-        for i in np.flatnonzero(ik_ok):
-            r = self.at(pose[i], q[i])
+        rows = np.flatnonzero(ik_ok)
+        for i, r in zip(rows, self.many(pose[rows], q[rows])):
             obj[i, 0], tau[i], viol[i, 0] = r["objective"], r["tau_Nm"], r["violation"]
         met = np.full((N, out["metrics"].shape[1]), np.nan)
         fin = np.all(np.isfinite(tau), axis=1)

@@ -23,9 +23,14 @@ its non-zero blocks: R_c (the force rows of G E), M_c = [skew(p_c - p_cog) R_c, 
 rows: the lever arm), B_c = diag(1/tau_max) J_c[:, chain_c]^T blockdiag(R_c, R_c) (the J^T
 block over the joints of c's own chain), c_c = -d^T R_c (pushing contacts); and mg, P; all
 packed into one parameter vector theta (one value assignment per posture). The cone rows are
-constants in the local frames. The bracketed families can be dropped one at a time: an infeasible posture is
-re-solved with each family relaxed, then pairs, to say which constraint family binds.
+constants in the local frames; every |a| <= b is the two rows -b <= a <= b (no auxiliary
+variables: the largest-push LP has 18 variables, 6 equalities, 68 inequalities). The bracketed
+families can be dropped one at a time: an infeasible posture is re-solved with each family
+relaxed, then pairs, to say which constraint family binds.
 
+Solving: by default Clarabel directly on cvxpy's once-compiled data (direct.py; a batch of
+postures at ~0.6 ms each on this machine, against ~4-6 ms through ``Problem.solve``), and
+cvxpy's ``Problem.solve`` (the reference) when that answer is not definite.
 Statuses: cvxpy's ``optimal`` -> "optimal"; ``infeasible`` -> "infeasible"; ``unbounded`` ->
 "unbounded"; anything else (``optimal_inaccurate``, ``infeasible_inaccurate``,
 ``user_limit``, a solver error, ...) -> "failed", after trying the next solver in the list. Only
@@ -42,7 +47,8 @@ from dataclasses import dataclass, field
 import cvxpy as cp
 import numpy as np
 
-from .contacts import PostureData, StaticsSpec, net_wrench, push_of, skew, torques_of
+from .contacts import PostureData, StaticsSpec, net_wrench, push_of, torques_of
+from .direct import DirectClarabel
 
 FAMILIES = ("torque_limits", "friction", "cop", "balance")
 OBJECTIVES = ("max_ratio", "sum_squares", "feasibility", "max_push")
@@ -72,6 +78,7 @@ class StaticsResult:
     ratio: np.ndarray | None = None
     solve_time_s: float = 0.0
     relaxations: dict = field(default_factory=dict)
+    path: str = "cvxpy"  # "direct" (Clarabel on cvxpy's compiled data, direct.py) or "cvxpy" (Problem.solve)
 
     @property
     def ok(self) -> bool:
@@ -81,6 +88,12 @@ class StaticsResult:
     def binding(self) -> list[str]:
         """Families (or pairs "a+b") whose relaxation alone makes the program solvable."""
         return [k for k, v in self.relaxations.items() if v == "optimal"]
+
+
+def within(expr, bound) -> list:
+    """|expr| <= bound as the two linear rows -bound <= expr <= bound: cp.abs would add one
+    auxiliary variable per entry (32 of the 50 variables of the largest-push LP)."""
+    return [expr <= bound, -bound <= expr]
 
 
 class ContactProgram:
@@ -99,6 +112,7 @@ class ContactProgram:
             self.slices.append(slice(k, k + n))
             k += n
         self.n_x = k
+        self._chains = [list(c.chain) for c in spec.contacts]
         x = self.x = cp.Variable(k, name="x_local")
         # per-contact parameter blocks (only the non-zero ones: a contact loads its own chain),
         # all packed into ONE parameter vector theta: cvxpy validates a parameter's value on every
@@ -150,7 +164,7 @@ class ContactProgram:
             mu = np.array([c.mu for c in spec.contacts])
             if spec.cone == "pyramid":
                 it = np.array([[a, a + 1] for a in s]).ravel()
-                cons.append(cp.abs(x[it]) <= cp.multiply(np.repeat(mu / np.sqrt(2.0), 2), x[np.repeat(iz, 2)]))
+                cons += within(x[it], cp.multiply(np.repeat(mu / np.sqrt(2.0), 2), x[np.repeat(iz, 2)]))
             else:
                 for a, m in zip(s, mu):
                     cons.append(cp.norm(x[a:a + 2], 2) <= m * x[a + 2])
@@ -159,23 +173,23 @@ class ContactProgram:
             izs = np.array([a + 2 for a, _ in surf])
             # cp.multiply: a numpy array times an expression with ``*`` would be a matrix product
             def bound(offset, coeff):
-                return cp.abs(x[np.array([a + offset for a, _ in surf])]) <= cp.multiply(
-                    np.array([coeff(c) for _, c in surf]), x[izs])
+                return within(x[np.array([a + offset for a, _ in surf])], cp.multiply(
+                    np.array([coeff(c) for _, c in surf]), x[izs]))
 
-            cons.append(bound(3, lambda c: c.half_width_m))  # |m_x| <= (w/2) f_n
-            cons.append(bound(4, lambda c: c.half_length_m))  # |m_y| <= (l/2) f_n
+            cons += bound(3, lambda c: c.half_width_m)  # |m_x| <= (w/2) f_n
+            cons += bound(4, lambda c: c.half_length_m)  # |m_y| <= (l/2) f_n
             if spec.torsion:
-                cons.append(bound(5, lambda c: c.mu * c.torsion_radius_m))
+                cons += bound(5, lambda c: c.mu * c.torsion_radius_m)
         limits = "torque_limits" not in self.drop
         if objective == "max_ratio":
             t = cp.Variable(name="max_ratio")
-            cons.append(cp.abs(ratio) <= t)
+            cons += within(ratio, t)
             if limits:
                 cons.append(t <= 1)
             obj = cp.Minimize(t)
         else:
             if limits:
-                cons.append(cp.abs(ratio) <= 1)
+                cons += within(ratio, 1)
             obj = {"sum_squares": lambda: cp.Minimize(cp.sum_squares(ratio)),
                    "feasibility": lambda: cp.Minimize(0),
                    "max_push": lambda: cp.Maximize(push)}[objective]()
@@ -195,40 +209,61 @@ class ContactProgram:
                 E[6 * k + 3:6 * k + 6, sl.start + 3:sl.stop] = R
         return E
 
+    def thetas_of(self, datas, weight_N: float, push_N: float | None) -> np.ndarray:
+        """(N, n_theta): the parameter vector of each posture, in the layout of ``_layout``
+        (blocks row-major), computed for the whole batch at once."""
+        R = np.stack([d.R_world_c for d in datas])  # (N, n_c, 3, 3)
+        r = np.stack([d.p_world_c - d.p_cog_m for d in datas])  # (N, n_c, 3): lever arms about the COG
+        J = np.stack([d.J_c for d in datas])  # (N, n_c, 6, n)
+        inv_tau = 1.0 / datas[0].tau_max_Nm
+        N = R.shape[0]
+        S = np.zeros((N, R.shape[1], 3, 3))  # skew(r): S @ f = r x f
+        S[..., 0, 1], S[..., 0, 2], S[..., 1, 2] = -r[..., 2], r[..., 1], -r[..., 0]
+        S[..., 1, 0], S[..., 2, 0], S[..., 2, 1] = r[..., 2], -r[..., 1], r[..., 0]
+        parts = []
+        for k, (c, chain) in enumerate(zip(self.spec.contacts, self._chains)):
+            Rk = R[:, k]
+            lever = S[:, k] @ Rk  # moment of the local force about the COG
+            Jk = J[:, k][:, :, chain]  # (N, 6, len(chain)): c loads its own chain only
+            B = Jk[:, :3].transpose(0, 2, 1) @ Rk
+            if c.surface:
+                lever = np.concatenate([lever, Rk], axis=2)
+                B = np.concatenate([B, Jk[:, 3:].transpose(0, 2, 1) @ Rk], axis=2)
+            parts += [Rk.reshape(N, -1), lever.reshape(N, -1), (B * inv_tau[chain, None]).reshape(N, -1)]
+            if k in self.c:
+                parts.append(-np.einsum("i,nij->nj", self.spec.push_direction, Rk))
+        parts.append(np.tile([float(weight_N), float(push_N if push_N is not None else 0.0)], (N, 1)))
+        theta = np.concatenate(parts, axis=1)
+        assert theta.shape[1] == self.theta.size, "theta layout out of step with _layout"
+        return theta
+
+    def theta_of(self, data: PostureData, weight_N: float, push_N: float | None) -> np.ndarray:
+        return self.thetas_of([data], weight_N, push_N)[0]
+
     def set_posture(self, data: PostureData, weight_N: float, push_N: float | None) -> np.ndarray:
         """Load the parameters of a posture (one assignment of theta); returns E."""
-        theta = np.empty(self.theta.shape)
-
-        def put(key, value):
-            a, shape = self._layout[key]
-            theta[a:a + int(np.prod(shape))] = np.ravel(value)
-
-        for k, (c, sl) in enumerate(zip(self.spec.contacts, self.slices)):
-            R = data.R_world_c[k]
-            E_c = np.zeros((6, sl.stop - sl.start))
-            E_c[:3, :3] = R
-            if c.surface:
-                E_c[3:, 3:] = R
-            put(("R", k), R)
-            put(("M", k), np.hstack([skew(data.p_world_c[k] - data.p_cog_m), np.eye(3)]) @ E_c)
-            chain = list(c.chain)
-            put(("B", k), (data.J_c[k][:, chain].T @ E_c) / data.tau_max_Nm[chain, None])
-            if k in self.c:
-                put(("c", k), -self.spec.push_direction @ R)
-        put("weight", float(weight_N))
-        put("push", float(push_N if push_N is not None else 0.0))
-        self.theta.value = theta
+        self.theta.value = self.theta_of(data, weight_N, push_N)
         return self.local_to_world(data)
 
 
 class Statics:
-    """The statics programs of one contact set, built lazily and cached; re-solved per posture."""
+    """The statics programs of one contact set, built lazily and cached; re-solved per posture.
 
-    def __init__(self, spec: StaticsSpec, n_joints: int, solvers=DEFAULT_SOLVERS, solver_opts: dict | None = None):
+    ``direct`` (default True): when the first solver is CLARABEL, a linear-objective program is
+    solved by Clarabel directly on cvxpy's once-compiled data (direct.py), and through
+    ``Problem.solve`` (the reference path, every solver in ``solvers`` in turn) only when that
+    answer is not optimal / infeasible / unbounded, or for a quadratic objective. False: always
+    the reference path.
+    """
+
+    def __init__(self, spec: StaticsSpec, n_joints: int, solvers=DEFAULT_SOLVERS, solver_opts: dict | None = None,
+                 direct: bool = True):
         self.spec, self.n_joints = spec, n_joints
         self.solvers = tuple(solvers)
         self.solver_opts = dict(DEFAULT_SOLVER_OPTS if solver_opts is None else solver_opts)
+        self.direct = bool(direct) and bool(self.solvers) and self.solvers[0] == "CLARABEL"
         self._programs: dict = {}
+        self._direct: dict = {}
 
     def program(self, objective: str, drop=()) -> ContactProgram:
         key = (objective, frozenset(drop))
@@ -236,12 +271,48 @@ class Statics:
             self._programs[key] = ContactProgram(self.spec, self.n_joints, objective, frozenset(drop))
         return self._programs[key]
 
+    def direct_solver(self, prog: ContactProgram) -> DirectClarabel:
+        """The direct Clarabel solver of a program (built on first use; theta must hold a value)."""
+        key = (prog.objective, prog.drop)
+        if key not in self._direct:
+            self._direct[key] = DirectClarabel(prog, self.solver_opts.get("CLARABEL", {}))
+        return self._direct[key]
+
     def solve(self, data: PostureData, weight_N: float, push_N: float | None, objective: str,
               drop=(), diagnose: bool = False) -> StaticsResult:
         """Solve one program at a posture; push_N is ignored by "max_push" (it is the answer)."""
+        res = self.solve_batch([data], weight_N, push_N, objective, drop)[0]
+        if diagnose and res.status != "optimal":
+            res.relaxations = self.diagnose(data, weight_N, push_N, objective, drop)
+        return res
+
+    def solve_batch(self, datas, weight_N: float, push_N: float | None, objective: str, drop=()) -> list:
+        """One program at each of many postures (the parameters of all of them at once, then one
+        solve each); the same results as :meth:`solve` one by one, without diagnosis."""
+        if not datas:
+            return []
         prog = self.program(objective, drop)
-        E = prog.set_posture(data, weight_N, push_N)
-        t0 = time.perf_counter()
+        thetas = prog.thetas_of(datas, weight_N, push_N)
+        answers = [("not solved", "", "cvxpy", None, 0.0)] * len(datas)  # raw, solver, path, x, time
+        if self.direct:
+            key = (prog.objective, prog.drop)
+            if key not in self._direct:
+                prog.theta.value = thetas[0]  # cvxpy's one compilation applies a value
+            fast = self.direct_solver(prog)
+            if fast.supported:
+                answers = [(raw, "CLARABEL", "direct", x, dt) for raw, x, dt in fast.solve_many(thetas)]
+        out = []
+        for data, theta, (raw, used, path, x, dt) in zip(datas, thetas, answers):
+            if raw not in _STATUS:  # not tried, or an answer the reference path must confirm
+                t0 = time.perf_counter()
+                raw, used, x = self._solve_cvxpy(prog, theta)
+                path, dt = "cvxpy", dt + time.perf_counter() - t0
+            out.append(self._result(prog, data, raw, used, path, x, dt, weight_N, push_N))
+        return out
+
+    def _solve_cvxpy(self, prog: ContactProgram, theta) -> tuple:
+        """The reference path: Problem.solve with each solver in turn until a definite status."""
+        prog.theta.value = theta
         raw, used = "not solved", ""
         for solver in self.solvers:
             used = solver
@@ -254,20 +325,20 @@ class Statics:
                 raw = f"solver_error: {exc}".splitlines()[0]
             if raw in _STATUS:
                 break
-        dt = time.perf_counter() - t0
+        return raw, used, (prog.x.value if raw == "optimal" else None)
+
+    def _result(self, prog, data, raw, used, path, x, dt, weight_N, push_N) -> StaticsResult:
         status = _STATUS.get(raw, "failed")
-        res = StaticsResult(status, raw, used, objective, float(weight_N),
-                            None if objective == "max_push" else float(push_N), solve_time_s=dt)
+        res = StaticsResult(status, raw, used, prog.objective, float(weight_N),
+                            None if prog.objective == "max_push" else float(push_N), solve_time_s=dt, path=path)
         if status == "optimal":
-            W = (E @ prog.x.value).reshape(-1, 6).T
+            W = (prog.local_to_world(data) @ x).reshape(-1, 6).T
             res.W_world = W
             res.tau_Nm = torques_of(data, W)
             res.ratio = np.abs(res.tau_Nm) / data.tau_max_Nm
             res.push_N = push_of(self.spec, W)
             res.value = {"max_ratio": float(np.max(res.ratio)), "sum_squares": float(np.sum(res.ratio ** 2)),
-                         "feasibility": 0.0, "max_push": res.push_N}[objective]
-        elif diagnose:
-            res.relaxations = self.diagnose(data, weight_N, push_N, objective, drop)
+                         "feasibility": 0.0, "max_push": res.push_N}[prog.objective]
         return res
 
     def diagnose(self, data, weight_N, push_N, objective, drop=()) -> dict:
