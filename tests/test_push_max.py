@@ -252,3 +252,21 @@ def test_backends_agree_on_push_max(push_problem, backend_results):
     for res in r.values():
         ev = push_problem.evaluate(res.design)
         assert ev["objective"][0] == pytest.approx(res.objective_value, rel=1e-6)
+
+
+def test_push_nlp_keeps_the_same_closure_rows(push_problem, problem_copy):
+    """One closure-row rule for both IPOPT NLPs: the push NLP keeps the torque NLP's 18 rows
+    (in the same order, at the head of g), and an off-plane palm target stops both before IPOPT."""
+    from posture_opt.backends.ipopt_push import build_push_nlp
+
+    opts = ipopt.Options()
+    torque = ipopt.build_nlp(load_problem(PROBLEMS / "paper-case1.yaml"), opts)
+    push = build_push_nlp(push_problem, opts)
+    kept = [r for r in torque.row_names if "." in r]
+    assert len(kept) == 18 and "r_palm.y" not in kept and list(push.row_names[:18]) == kept
+    np.testing.assert_array_equal(ipopt.joint_bounds(push_problem)[0], push.lbx[3:21])
+    for name in ("push-max.yaml", "paper-case1.yaml"):
+        edit(problem_copy / name, "r_palm: {position_m: [0.5164213562, -0.20,", "r_palm: {position_m: [0.5164213562, -0.25,")
+    for msg in (build_push_nlp(load_problem(problem_copy / "push-max.yaml"), opts),
+                ipopt.build_nlp(load_problem(problem_copy / "paper-case1.yaml"), opts)):
+        assert isinstance(msg, str) and "r_palm.y = 0.05" in msg and "r_palm.x" not in msg

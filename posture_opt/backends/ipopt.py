@@ -17,7 +17,8 @@ ordinary point here. The knee and elbow limits fix the IK branch. Of the 24 clos
 (d, q) is structurally zero are constants once the fixed pose is substituted (pitch-only arms
 cannot move a palm's y, roll or yaw): they are dropped, after checking their value is ~0
 (else no pose meets them: ``infeasible`` without running IPOPT). Keeping them would leave more
-equalities than variables (IPOPT: TOO_FEW_DEGREES_OF_FREEDOM).
+equalities than variables (IPOPT: TOO_FEW_DEGREES_OF_FREEDOM). :func:`kept_closure_rows` does
+this for both NLPs (this one and ipopt_push.py's), :func:`joint_bounds` gives both their q box.
 
 The NLP is built once per solve as ``{x, f, g}``, bounds given at call time, and the one
 compiled solver is reused for every start: the problem's initial design, then n_starts - 1
@@ -105,6 +106,37 @@ def ipopt_options(options: Options) -> dict:
     return out
 
 
+class ClosureUnmet(Exception):
+    """A closure row no design variable or joint moves is off its target: no pose meets it."""
+
+
+def kept_closure_rows(problem, pose, q, dq) -> tuple[ca.SX, list[str]]:
+    """The closure rows r(pose(d), q) that (d, q) move, and their names ('r_palm.z', ...).
+
+    A row whose Jacobian with respect to dq = (d, q) is structurally zero is a constant once
+    the fixed pose components are substituted: it is dropped after checking that its value
+    (at dq = 0, any point would do) is within CONSTANT_ROW_TOL; otherwise ClosureUnmet, whose
+    message names each such row and its value."""
+    closure = problem.f("closure")(pose, q)
+    names = [f"{c.name}.{comp}" for c in problem.robot.contacts for comp in CLOSURE_COMPONENTS]
+    moving = sorted(set(ca.jacobian(closure, dq).sparsity().get_triplet()[0]))
+    fixed_rows = [i for i in range(closure.shape[0]) if i not in moving]
+    if fixed_rows:
+        const = np.array(ca.Function("c", [dq], [closure[fixed_rows]])(np.zeros(dq.shape[0]))).ravel()
+        off = [f"{names[i]} = {c:.4g}" for i, c in zip(fixed_rows, const) if abs(c) > CONSTANT_ROW_TOL]
+        if off:
+            raise ClosureUnmet("closure rows that no design variable or joint moves are not met: " + ", ".join(off)
+                               + " (the fixed pose components cannot reach these targets)")
+    return closure[moving], [names[i] for i in moving]
+
+
+def joint_bounds(problem) -> tuple[np.ndarray, np.ndarray]:
+    """(q_lo, q_hi) [rad] per joint, robot order; +-inf where the robot file gives no limits."""
+    joints = problem.robot.joints
+    return (np.array([j.limits_rad[0] if j.limits_rad else -np.inf for j in joints]),
+            np.array([j.limits_rad[1] if j.limits_rad else np.inf for j in joints]))
+
+
 def build_nlp(problem, options: Options, profile_file: str = "profile"):
     """The NLP for one problem. Returns PostureNLP, or a message (str) when dropped closure rows are off."""
     t0 = time.perf_counter()
@@ -114,16 +146,10 @@ def build_nlp(problem, options: Options, profile_file: str = "profile"):
     pose = problem.pose_expr(d)
     dq = ca.vertcat(d, q)
 
-    closure = problem.f("closure")(pose, q)
-    names = [f"{c.name}.{comp}" for c in problem.robot.contacts for comp in CLOSURE_COMPONENTS]
-    moving = sorted(set(ca.jacobian(closure, dq).sparsity().get_triplet()[0]))
-    fixed_rows = [i for i in range(closure.shape[0]) if i not in moving]
-    if fixed_rows:
-        const = np.array(ca.Function("c", [dq], [closure[fixed_rows]])(np.zeros(dq.shape[0]))).ravel()
-        off = [f"{names[i]} = {c:.4g}" for i, c in zip(fixed_rows, const) if abs(c) > CONSTANT_ROW_TOL]
-        if off:
-            return ("closure rows that no design variable or joint moves are not met: " + ", ".join(off)
-                    + " (the fixed pose components cannot reach these targets)")
+    try:
+        closure, closure_names = kept_closure_rows(problem, pose, q, dq)
+    except ClosureUnmet as exc:
+        return str(exc)
 
     tau = problem.f("torques")(pose, q)
     tau_max = ca.DM(problem.torque_max_Nm)
@@ -132,15 +158,14 @@ def build_nlp(problem, options: Options, profile_file: str = "profile"):
     ref = ops.finish(F, sense_sign(problem))
     s = ref.variables
     x = ca.vertcat(dq, s)
-    g = ca.vertcat(closure[moving], tau, ref.rows)
-    n_rows = ref.rows.shape[0]
-    lbg = np.concatenate([np.zeros(len(moving)), -problem.torque_max_Nm, np.zeros(n_rows)])
-    ubg = np.concatenate([np.zeros(len(moving)), problem.torque_max_Nm, np.full(n_rows, np.inf)])
-    row_names = tuple([names[i] for i in moving] + [f"tau {j.name}" for j in problem.robot.joints]
+    g = ca.vertcat(closure, tau, ref.rows)
+    n_kept, n_rows = closure.shape[0], ref.rows.shape[0]
+    lbg = np.concatenate([np.zeros(n_kept), -problem.torque_max_Nm, np.zeros(n_rows)])
+    ubg = np.concatenate([np.zeros(n_kept), problem.torque_max_Nm, np.full(n_rows, np.inf)])
+    row_names = tuple(closure_names + [f"tau {j.name}" for j in problem.robot.joints]
                       + [f"epigraph {k}" for k in range(n_rows)])
 
-    q_lo = np.array([j.limits_rad[0] if j.limits_rad else -np.inf for j in problem.robot.joints])
-    q_hi = np.array([j.limits_rad[1] if j.limits_rad else np.inf for j in problem.robot.joints])
+    q_lo, q_hi = joint_bounds(problem)
     lbx = np.concatenate([problem.lower, q_lo, np.full(s.shape[0], -np.inf)])
     ubx = np.concatenate([problem.upper, q_hi, np.full(s.shape[0], np.inf)])
     try:

@@ -61,7 +61,7 @@ class _WrenchStart:
 
 def build_push_nlp(problem, options, profile_file: str = "profile"):
     """The NLP above, as ipopt.PostureNLP (or a message when dropped closure rows are off)."""
-    from . import ipopt as base  # the closure-row logic, options and NLP record of the IPOPT backend
+    from . import ipopt as base  # the kept closure rows, joint bounds, options and NLP record of the IPOPT backend
 
     t0 = time.perf_counter()
     n = problem.robot.n_joints
@@ -74,30 +74,24 @@ def build_push_nlp(problem, options, profile_file: str = "profile"):
     pose = problem.pose_expr(d)
     dq = ca.vertcat(d, q)
 
-    closure = problem.f("closure")(pose, q)
-    cnames = [f"{c.name}.{comp}" for c in problem.robot.contacts for comp in base.CLOSURE_COMPONENTS]
-    moving = sorted(set(ca.jacobian(closure, dq).sparsity().get_triplet()[0]))
-    fixed_rows = [i for i in range(closure.shape[0]) if i not in moving]
-    if fixed_rows:
-        const = np.array(ca.Function("c", [dq], [closure[fixed_rows]])(np.zeros(dq.shape[0]))).ravel()
-        off = [f"{cnames[i]} = {c:.4g}" for i, c in zip(fixed_rows, const) if abs(c) > base.CONSTANT_ROW_TOL]
-        if off:
-            return ("closure rows that no design variable or joint moves are not met: " + ", ".join(off)
-                    + " (the fixed pose components cannot reach these targets)")
+    try:
+        closure, closure_names = base.kept_closure_rows(problem, pose, q, dq)
+    except base.ClosureUnmet as exc:
+        return str(exc)
 
     T = problem.f("fk")(pose, q)
     T = list(T) if isinstance(T, (tuple, list)) else [T]
     rows = statics_rows(spec, T, pose[:3], w, po.weight_N)
     tau = problem.f("torque_map")(pose, q, rows.W_world)
     n_eq, n_in = rows.equalities.shape[0], rows.inequalities.shape[0]
-    g = ca.vertcat(closure[moving], rows.equalities, tau, rows.inequalities)
+    g = ca.vertcat(closure, rows.equalities, tau, rows.inequalities)
     tmax = problem.torque_max_Nm
-    lbg = np.concatenate([np.zeros(len(moving) + n_eq), -tmax, np.zeros(n_in)])
-    ubg = np.concatenate([np.zeros(len(moving) + n_eq), tmax, np.full(n_in, np.inf)])
-    row_names = tuple([cnames[i] for i in moving] + list(rows.eq_names)
+    n_kept = closure.shape[0]
+    lbg = np.concatenate([np.zeros(n_kept + n_eq), -tmax, np.zeros(n_in)])
+    ubg = np.concatenate([np.zeros(n_kept + n_eq), tmax, np.full(n_in, np.inf)])
+    row_names = tuple(closure_names + list(rows.eq_names)
                       + [f"tau {j.name}" for j in problem.robot.joints] + list(rows.ineq_names))
-    q_lo = np.array([j.limits_rad[0] if j.limits_rad else -np.inf for j in problem.robot.joints])
-    q_hi = np.array([j.limits_rad[1] if j.limits_rad else np.inf for j in problem.robot.joints])
+    q_lo, q_hi = base.joint_bounds(problem)
     lbx = np.concatenate([problem.lower, q_lo, np.full(w.shape[0], -np.inf)])
     ubx = np.concatenate([problem.upper, q_hi, np.full(w.shape[0], np.inf)])
     x = ca.vertcat(dq, w)
