@@ -29,13 +29,17 @@ from __future__ import annotations
 
 import time
 
-import clarabel
 import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
-from cvxpy import settings as cps
-from cvxpy.lin_ops import lin_op
-from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import CLARABEL, dims_to_solver_cones
+
+try:  # cvxpy internals (tested on cvxpy 1.9): where they moved, every program goes through cvxpy
+    import clarabel
+    from cvxpy import settings as cps
+    from cvxpy.lin_ops import lin_op
+    from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import CLARABEL, dims_to_solver_cones
+except ImportError:  # pragma: no cover - depends on the installed cvxpy
+    clarabel = None
 
 # in-place data updates need the data pattern kept as given (Clarabel refuses them otherwise)
 UPDATE_SETTINGS = {"presolve_enable": False, "input_sparse_dropzeros": False}
@@ -47,6 +51,15 @@ class DirectClarabel:
     def __init__(self, prog, solver_opts: dict | None = None):
         """``prog``: equilibrium.ContactProgram whose theta holds a value (cvxpy's compilation
         applies it once); ``solver_opts``: Clarabel settings, as given to cvxpy's solve."""
+        self.supported = False
+        if clarabel is None:
+            return
+        try:
+            self._build(prog, solver_opts)
+        except (AttributeError, KeyError, TypeError, ValueError, AssertionError, IndexError):
+            self.supported = False  # cvxpy's internals differ from the version this was written for
+
+    def _build(self, prog, solver_opts):
         data, _, _ = prog.problem.get_problem_data(cp.CLARABEL)
         pp = data[cps.PARAM_PROB]
         self.supported = pp.P is None and set(pp.param_id_to_col) == {prog.theta.id, lin_op.CONSTANT_ID}
