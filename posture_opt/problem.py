@@ -29,6 +29,7 @@ from .config.validate import validate
 from .config.yamlio import load_yaml
 from .errors import InputError
 from .model import ik as ik_mod
+from .model.ik import LIMIT_TOL_RAD, REACH_TOL
 from .model import spatial
 from .model.objectives import EXACT, METRIC_NAMES, OBJECTIVES, ObjectiveKind, metrics
 from .model.robot import Robot, forward_kinematics, jacobian_ad, load_robot
@@ -277,7 +278,8 @@ def load_problem(path) -> PostureProblem:
         objective = Objective(kind)
     statics = _statics_settings(doc, spec, objective)
 
-    functions = build_functions(robot, plans, tuple(design), fixed, tuple(targets), objective)
+    functions = build_functions(robot, plans, tuple(design), fixed, tuple(targets), objective,
+                                "torque_limits" in spec.constraints)
     prob = PostureProblem(spec.name, Path(path), spec.description, robot, tuple(design), fixed, tuple(targets),
                           objective, tuple(spec.constraints), spec.reference, functions, spec.forces, statics)
     if prob.statics_objective:
@@ -305,8 +307,12 @@ def _statics_settings(doc, spec, objective) -> StaticsSettings | None:
                            st.friction_cone, bool(st.torsion))
 
 
-def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective) -> dict:
-    """Compile every Function of the model once."""
+def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective, torque_limits: bool = True) -> dict:
+    """Compile every Function of the model once.
+
+    ``torque_excess`` (sum max(0, |tau|/tau_max - 1)) measures the torque-limit constraint; it is
+    identically 0 where the problem does not declare ``torque_limits``.
+    """
     n = robot.n_joints
     pose = ca.SX.sym("pose", 6)
     q = ca.SX.sym("q", n)
@@ -346,9 +352,12 @@ def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective)
     q_d, margin_d, lateral_d, excess_d = fns["ik"](pose_d)
     tau_d = fns["torques"](pose_d, q_d)
     tau_max = ca.DM(robot.torque_max_Nm)
-    ik_violation = (ca.sum1(ca.fmax(0, -margin_d)) + ca.sum1(ca.fmax(0, ca.fabs(lateral_d) - IK_TOL_M))
-                    + ca.sum1(ca.fmax(0, excess_d)))
-    torque_excess = ca.sum1(ca.fmax(0, ca.fabs(tau_d) / tau_max - 1))
+    ik_violation = (ca.sum1(ca.fmax(0, -margin_d - REACH_TOL)) + ca.sum1(ca.fmax(0, ca.fabs(lateral_d) - IK_TOL_M))
+                    + ca.sum1(ca.fmax(0, excess_d - LIMIT_TOL_RAD)))
+    def excess(tau):
+        return ca.sum1(ca.fmax(0, ca.fabs(tau) / tau_max - 1)) if torque_limits else ca.SX(0)
+
+    torque_excess = excess(tau_d)
     has_expr = objective is not None and objective.kind.expr is not None  # a statics kind: filled in later
     obj = objective.kind.expr(tau_d, tau_max, EXACT) if has_expr else ca.SX(np.nan)
     fns["evaluate"] = ca.Function(
@@ -363,7 +372,7 @@ def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective)
     obj_q = objective.kind.expr(tau_q, tau_max, EXACT) if has_expr else ca.SX(np.nan)
     fns["evaluate_q"] = ca.Function(
         "evaluate_q", [d, q_in], [pose_d, tau_q, metrics(tau_q, tau_max), obj_q, fns["closure"](pose_d, q_in),
-                                  ca.sum1(ca.fmax(0, ca.fabs(tau_q) / tau_max - 1))],
+                                  excess(tau_q)],
         ["design", "q"], ["pose", "tau_Nm", "metrics", "objective", "closure", "torque_excess"])
     return fns
 

@@ -10,6 +10,7 @@ import math
 import numpy as np
 
 from .config.problem_file import POSE_KEYS
+from .model.ik import LIMIT_TOL_RAD, REACH_TOL
 from .model.objectives import METRIC_NAMES
 
 
@@ -29,11 +30,11 @@ def unreachable_limbs(problem, ev: dict) -> list[dict]:
     out = []
     for k, c in enumerate(problem.robot.contacts):
         reasons = []
-        if ev["reach_margin"][k] < 0:
+        if ev["reach_margin"][k] < -REACH_TOL:
             reasons.append(f"target out of reach (reach margin {ev['reach_margin'][k]:.4g})")
         if abs(ev["lateral_error_m"][k]) > 1e-9:
             reasons.append(f"lateral mismatch {ev['lateral_error_m'][k]:.4g} m")
-        if ev["limit_excess_rad"][k] > 0:
+        if ev["limit_excess_rad"][k] > LIMIT_TOL_RAD:
             reasons.append(f"a joint {math.degrees(ev['limit_excess_rad'][k]):.4g} deg past its position limit")
         if reasons:
             out.append({"limb": c.limb, "contact": c.name, "reason": "; ".join(reasons)})

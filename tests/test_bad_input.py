@@ -66,6 +66,14 @@ CASES = [
      ["objective.kind", "one of", "'happiness'"]),
     ("wrong-sense", "paper-case1.yaml", "sense: maximize", "sense: minimize", ["objective.sense", "'maximize'"]),
     ("unknown-contact", "paper-initial.yaml", "r_sole: {", "r_foot: {", ["contacts", "r_foot"]),
+    ("infinite-bound", "paper-initial.yaml", "upper: 0.15", "upper: .inf",
+     ["body_pose.design.Px.upper", "a finite number", "inf"]),
+    ("nan-position", "paper-initial.yaml", "position_m: [0.0, -0.08, 0.0]", "position_m: [.nan, -0.08, 0.0]",
+     ["contacts.r_sole.position_m[0]", "a finite number", "nan"]),
+    ("infinite-torque-limit", "robots/humanoid18.yaml", "axis: [0, 0, 1],  torque_max_Nm: 57.8}",
+     "axis: [0, 0, 1],  torque_max_Nm: .inf}", ["joints[0].torque_max_Nm", "a finite number"]),
+    ("no-ik-constraint", "paper-initial.yaml", "constraints: [torque_limits, ik_exists]", "constraints: [torque_limits]",
+     ["key 'constraints'", "ik_exists among the constraints"]),
     ("non-unit-axis", "robots/humanoid18.yaml", "name: r_hip_roll,     parent: r_hip_yaw,     origin_m: [0, 0, 0],           axis: [1, 0, 0]",
      "name: r_hip_roll,     parent: r_hip_yaw,     origin_m: [0, 0, 0],           axis: [2, 0, 0]",
      ["joints[1].axis", "unit axis"]),
@@ -146,3 +154,10 @@ def test_console_script_prints_no_traceback(problem_copy):
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert re.match(r"error: .*paper-initial.yaml:\d+: key 'body_pose.design.Pz.lower'", proc.stderr)
+
+
+def test_link_length_message_says_found_once(capsys, problem_copy):
+    edit(problem_copy / "robots/humanoid18.yaml", "parent: r_hip_pitch,   length_m: 0.25",
+         "parent: r_hip_pitch,   length_m: -0.25")
+    _, _, err = run_cli(capsys, "evaluate", problem_copy / "paper-initial.yaml")
+    assert err.count("found") == 1 and "expected a positive link length in m, found -0.25" in err

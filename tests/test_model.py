@@ -177,3 +177,25 @@ def test_planar_forces_leave_roll_and_yaw_joints_unloaded(initial_problem):
     ev = initial_problem.evaluate_batch(D)
     for idx in (0, 1, 5, 6, 7, 11):
         assert np.all(np.abs(ev["tau_Nm"][:, idx]) < 1e-12)
+
+
+def test_undeclared_torque_limits_are_not_constraints(problem_copy):
+    """Without torque_limits in the problem's constraints, torque excess is no violation."""
+    from posture_opt.backends.base import violation_at
+    from posture_opt.problem import load_problem
+
+    path = problem_copy / "paper-initial.yaml"
+    text = path.read_text()
+    # forces x10: the initial posture then exceeds several limits
+    text = text.replace("force_N: [80, 0, 180]", "force_N: [800, 0, 1800]").replace("force_N: [-80, 0, 0]",
+                                                                                     "force_N: [-800, 0, 0]")
+    path.write_text(text)
+    with_limits = load_problem(path)
+    ev = with_limits.evaluate(with_limits.initial_design)
+    assert ev["torque_excess"][0] > 0 and violation_at(with_limits, with_limits.initial_design)["max_violation"] > 1
+    path.write_text(text.replace("constraints: [torque_limits, ik_exists]", "constraints: [ik_exists]"))
+    without = load_problem(path)
+    ev2 = without.evaluate(without.initial_design)
+    assert ev2["torque_excess"][0] == 0 and without.evaluate_q(without.initial_design, ev2["q"])["torque_excess"][0] == 0
+    np.testing.assert_array_equal(ev2["tau_Nm"], ev["tau_Nm"])
+    assert violation_at(without, without.initial_design)["max_violation"] < 1e-12

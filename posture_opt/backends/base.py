@@ -106,7 +106,8 @@ def violation_at(problem, design, q=None) -> dict:
     """Recompute everything at a final design; q from the IK unless given.
 
     Returns q, tau, metrics, objective, closure residual (max abs), and max_violation, the
-    largest of: bound excess [SI], closure residual, torque excess over the limit [Nm], IK
+    largest of: bound excess [SI], closure residual, torque excess over the limit [Nm] (where
+    the problem declares torque_limits), IK
     failure (negative reach margin, lateral mismatch, position-limit excess [rad]).
     """
     design = np.asarray(design, float)
@@ -119,7 +120,8 @@ def violation_at(problem, design, q=None) -> dict:
     ev = problem.evaluate_q(design, q)
     closure = float(np.max(np.abs(ev["closure"])))
     tau = ev["tau_Nm"]
-    torque_excess_Nm = float(np.max(np.maximum(0.0, np.abs(tau) - problem.torque_max_Nm)))
+    torque_excess_Nm = (float(np.max(np.maximum(0.0, np.abs(tau) - problem.torque_max_Nm)))
+                        if "torque_limits" in problem.constraints else 0.0)
     bound = float(np.max(np.maximum(0.0, np.maximum(problem.lower - design, design - problem.upper))))
     worst = max(bound, closure, torque_excess_Nm, ik_viol)
     return {"q": np.asarray(q, float), "tau_Nm": tau, "metrics": ev["metrics"],

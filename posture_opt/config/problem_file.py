@@ -130,4 +130,14 @@ class ProblemFile(Strict):
     statics: StaticsFileSpec | None = None
     objective: ObjectiveSpec | None = None
     constraints: list[Literal["torque_limits", "ik_exists"]] = Field(default_factory=lambda: ["torque_limits", "ik_exists"])
+
+    @field_validator("constraints")
+    @classmethod
+    def _ik_required(cls, v):
+        if "ik_exists" not in v:
+            raise ValueError("ik_exists among the constraints (torques are defined only where the IK closes "
+                             "every contact)")
+        if len(set(v)) != len(v):
+            raise ValueError("each constraint once")
+        return v
     reference: ReferenceSpec | None = None

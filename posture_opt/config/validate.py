@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from typing import Any, TypeVar
 
 from pydantic import BaseModel, ConfigDict, ValidationError
@@ -15,13 +16,14 @@ M = TypeVar("M", bound=BaseModel)
 class Strict(BaseModel):
     """Base for every file model: unknown keys are errors, instances are frozen."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False, allow_inf_nan=False)
 
 
 _EXPECTED = {
     "missing": "this key to be present",
     "extra_forbidden": "no such key (unknown key)",
     "float_parsing": "a number",
+    "finite_number": "a finite number",
     "float_type": "a number",
     "int_parsing": "an integer",
     "int_type": "an integer",
@@ -65,7 +67,11 @@ def validate(model: type[M], doc: Document, data: Any = None, base_path: tuple =
         found = "nothing" if err["type"] == "missing" else short_repr(err.get("input"))
         if err["type"] == "extra_forbidden":
             found = f"unknown key '{loc[-1]}'"
-        raise InputError(str(doc.path), format_key(loc), _expected_text(err), found, doc.line(loc)) from None
+        expected = _expected_text(err)
+        m = re.fullmatch(r"(.*) \(found (.*)\)", expected, flags=re.S)
+        if m:  # a validator that names what it found says it better than the whole input
+            expected, found = m.group(1), m.group(2)
+        raise InputError(str(doc.path), format_key(loc), expected, found, doc.line(loc)) from None
 
 
 def _is_union_tag(x) -> bool:

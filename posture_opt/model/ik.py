@@ -28,6 +28,12 @@ import numpy as np
 from .robot import Robot
 
 
+# A reach margin 1 - |c| down to -REACH_TOL counts as reached: at an exactly straight limb (case 3's
+# optimum) rounding leaves margins of about -1e-15, where the clamped acos is exact.
+REACH_TOL = 1e-12
+LIMIT_TOL_RAD = 1e-12  # likewise for a joint exactly at its position limit (a straight elbow at 0)
+
+
 class PlanarIKUnavailable(ValueError):
     """The robot tree does not fit the planar 3-pitch-joint IK."""
 
