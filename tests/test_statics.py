@@ -211,12 +211,12 @@ def edit(path, old, new):
 
 def test_bad_files(problem_copy):
     path = problem_copy / "paper-initial.yaml"
-    edit(path, "force_N: [80, 0, 180]}", "force_N: [80, 0, 180], friction_coefficient: -0.5}")
+    edit(path, "force_N: [80, 0, 180], friction_coefficient: 0.6}", "force_N: [80, 0, 180], friction_coefficient: -0.5}")
     with pytest.raises(InputError, match="friction"):
         load_problem(path)
     robot = problem_copy / "robots" / "humanoid18.yaml"
     edit(robot, "{length_m: 0.20, width_m: 0.10}", "{length_m: 0.20, width_m: 0.0}")
-    edit(path, ", friction_coefficient: -0.5}", "}")
+    edit(path, ", friction_coefficient: -0.5}", ", friction_coefficient: 0.6}")
     with pytest.raises(InputError, match="width_m"):
         load_problem(path)
 
@@ -449,3 +449,15 @@ def test_posture_batch_is_posture_data(problem, postures):
         r = posture_data(problem, d.pose, d.q)
         for name in ("pose", "q", "p_cog_m", "R_world_c", "p_world_c", "J_c"):
             np.testing.assert_array_equal(getattr(b, name), getattr(r, name))
+
+
+def test_no_friction_default_in_code(problem_copy):
+    """The statics need the file's friction coefficients: none is invented in code."""
+    path = problem_copy / "paper-initial.yaml"
+    edit(path, "force_N: [-80, 0, 0],  friction_coefficient: 0.5}", "force_N: [-80, 0, 0]}")
+    problem = load_problem(path)
+    with pytest.raises(InputError) as exc:
+        statics_spec(problem)
+    assert "contacts.r_palm.friction_coefficient" in str(exc.value) and "paper-initial.yaml" in str(exc.value)
+    spec = statics_spec(problem, mu={"palm": 0.4})  # or given on the command line
+    assert spec is not None

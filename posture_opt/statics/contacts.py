@@ -40,7 +40,6 @@ import numpy as np
 from ..errors import InputError
 
 CONES = ("pyramid", "soc")
-DEFAULT_MU = {"sole": 0.6, "palm": 0.5}  # used when the problem file gives no friction_coefficient
 TORSION_RADIUS_FACTOR = 2.0 / 3.0  # pure-torsion capacity of a uniformly pressed disc: (2/3) mu a f_n
 
 
@@ -83,7 +82,8 @@ class StaticsSpec:
 def statics_spec(problem, cone: str = "pyramid", push_direction=(1.0, 0.0, 0.0), mu: dict | None = None,
                  support: dict | None = None, torsion: bool = True) -> StaticsSpec:
     """The contact models of ``problem``. Friction: ``mu`` {contact name or kind: value} if given,
-    else the problem file's ``friction_coefficient``, else DEFAULT_MU. Support rectangles:
+    else the problem file's ``friction_coefficient`` (no physics default lives in code: a
+    contact with neither is an InputError naming the problem file's key). Support rectangles:
     ``support`` {name or kind: (length_m, width_m)} if given, else the robot file's; none: a
     point contact. Bad values raise InputError: negative mu, non-positive size, zero-length
     direction, unknown cone."""
@@ -103,7 +103,10 @@ def statics_spec(problem, cone: str = "pyramid", push_direction=(1.0, 0.0, 0.0),
     for rc, target in zip(problem.robot.contacts, problem.contacts):
         m = mu.get(rc.name, mu.get(rc.kind))
         if m is None:
-            m = target.friction_coefficient if target.friction_coefficient is not None else DEFAULT_MU.get(rc.kind)
+            m = target.friction_coefficient
+        if m is None:
+            raise InputError(str(problem.path), f"contacts.{rc.name}.friction_coefficient",
+                             "a friction coefficient for the statics (or --mu-sole/--mu-palm)", "none given")
         if m is None or not math.isfinite(float(m)) or float(m) < 0:
             raise InputError("command line", f"friction coefficient of {rc.name}", "a number >= 0", repr(m))
         size = support.get(rc.name, support.get(rc.kind))
