@@ -505,3 +505,10 @@ def test_gap_sense_for_minimize():
     g, share = c.gaps[1]
     assert g == pytest.approx(F1 - F0) and g > 0
     assert share == pytest.approx((F0 - F1) / (F0 - Fi)) and 0 < share < 1
+
+
+@pytest.mark.parametrize("jobs", [0, -1])
+def test_reproduce_refuses_non_positive_jobs(tmp_path, jobs):
+    with pytest.raises(InputError, match="--jobs"):
+        reproduce_cmd.run(argparse.Namespace(out=str(tmp_path / "o"), seed=0, root=None, jobs=jobs))
+    assert not (tmp_path / "o").exists()

@@ -111,10 +111,12 @@ def run_all(jobs_in, seed, folder: Path, jobs: int):
 
 def run(args) -> int:
     t0 = time.perf_counter()
-    jobs_in = inputs(find_root(args.root))
-    jobs = args.jobs if getattr(args, "jobs", None) else min(len(jobs_in), os.cpu_count() or 1)
-    if jobs < 1:
+    jobs = getattr(args, "jobs", None)
+    if jobs is not None and jobs < 1:
         raise InputError("command line", "--jobs", "a positive number of processes", str(jobs))
+    jobs_in = inputs(find_root(args.root))
+    if jobs is None:
+        jobs = min(len(jobs_in), os.cpu_count() or 1)
     stage = prepare_stage(args.out)  # an unwritable OUT fails here, before any solving
     with atomic_dir(args.out, stage) as folder:
         done = run_all(jobs_in, args.seed, folder, jobs)
