@@ -195,41 +195,136 @@ def test_paper_setting_writes_csv_figures_and_gif(paper_run):
 
 def test_target_from_result_json_equals_pose(problem, paper_run, tmp_path):
     result = tmp_path / "result.json"
-    result.write_text(json.dumps({"status": "feasible", "design": {"Px": 0.03, "Pz": 0.61, "Ry_deg": -1.0}}))
+    result.write_text(json.dumps({"problem": "paper-case3", "status": "feasible",
+                                  "design": {"Px": 0.03, "Pz": 0.61, "Ry_deg": -1.0}}))
     out = tmp_path / "from_json"
     assert run_cmd(CASE3, "--to", result, "--out", out, "--no-figures") == 0
     assert (out / "trajectory.csv").read_text() == (paper_run[1] / "trajectory.csv").read_text()
 
 
-@pytest.mark.parametrize("doc, key", [({"status": "infeasible", "design": None}, "design"),
-                                      ({"design": {"Px": 0.03, "Pz": 0.61}}, "design.Ry_deg"),
-                                      ({"design": {"Px": 0.03, "Pz": 0.9, "Ry_deg": 0}}, "design.Pz")],
-                         ids=["no-design", "missing-var", "out-of-bounds"])
-def test_bad_result_json(tmp_path, doc, key):
+GOOD = {"problem": "paper-case3", "status": "optimal", "design": {"Px": 0.03, "Pz": 0.61, "Ry_deg": -1.0}}
+
+
+@pytest.mark.parametrize("change, key, found", [
+    ({"problem": "other"}, "problem", "'other'"),
+    ({"problem": None}, "problem", "None"),
+    ({"status": "infeasible"}, "status", "'infeasible'"),
+    ({"status": "failed", "design": None}, "status", "'failed'"),
+    ({"design": None}, "design", "None"),
+    ({"design": {"Px": 0.03, "Pz": 0.61}}, "design.Ry_deg", "keys ['Px', 'Pz']"),
+    ({"design": {**GOOD["design"], "Qx": 0.1}}, "design.Qx", "unknown key ['Qx']"),
+    ({"design": {"Px": 0.03, "Pz": 0.9, "Ry_deg": 0}}, "design.Pz", "0.9"),
+    ({"design": {"Px": True, "Pz": 0.61, "Ry_deg": 0}}, "design.Px", "True"),
+], ids=["other-problem", "no-problem", "infeasible", "failed", "no-design", "missing-var", "extra-var",
+        "out-of-bounds", "bool"])
+def test_bad_result_json(tmp_path, change, key, found):
     result = tmp_path / "result.json"
-    result.write_text(json.dumps(doc))
+    result.write_text(json.dumps({**GOOD, **change}))
     with pytest.raises(InputError) as err:
         run_cmd(CASE3, "--to", result, "--out", tmp_path / "x")
-    assert err.value.key == key and not (tmp_path / "x").exists()
+    assert (err.value.file, err.value.key) == (str(result), key) and found in err.value.found
+    assert not (tmp_path / "x").exists() and [p.name for p in tmp_path.iterdir()] == ["result.json"]
 
 
-@pytest.mark.parametrize("extra", [["--duration", "0"], ["--dt", "-0.2"], ["--dt", "5"]],
-                         ids=["T=0", "dt<0", "dt>T"])
-def test_bad_timing_is_input_error(tmp_path, extra):
+def test_missing_keys_in_result_json(tmp_path):
+    result = tmp_path / "result.json"
+    result.write_text(json.dumps({"design": GOOD["design"]}))  # a hand-made file: not a result of this problem
+    with pytest.raises(InputError) as err:
+        run_cmd(CASE3, "--to", result, "--out", tmp_path / "x")
+    assert (err.value.key, err.value.found) == ("problem", "no problem key")
+    result.write_text(json.dumps({"problem": "paper-case3", "design": GOOD["design"]}))
+    with pytest.raises(InputError) as err:
+        run_cmd(CASE3, "--to", result, "--out", tmp_path / "x")
+    assert (err.value.key, err.value.found) == ("status", "no status key")
+
+
+@pytest.mark.parametrize("text, line", [('{\n  "problem": "paper-case3",\n  "status": optimal\n}\n', 3),
+                                        ("[1, 2]\n", None), ("", 1)], ids=["bad-value-line-3", "a-list", "empty"])
+def test_malformed_result_json(tmp_path, text, line):
+    result = tmp_path / "result.json"
+    result.write_text(text)
+    with pytest.raises(InputError) as err:
+        run_cmd(CASE3, "--to", result, "--out", tmp_path / "x")
+    assert err.value.file == str(result) and err.value.line == line
+
+
+@pytest.mark.parametrize("extra", [["--duration", "0"], ["--dt", "-0.2"], ["--dt", "5"], ["--dt", "1e-6"]],
+                         ids=["T=0", "dt<0", "dt>T", "too-many-steps"])
+def test_bad_timing_is_input_error(tmp_path, extra, monkeypatch):
+    monkeypatch.setattr(cmd, "plan_trajectory", _no_planning)
     with pytest.raises(InputError):
         run_cmd(CASE3, "--pose", TARGET_POSE, "--out", tmp_path / "x", *extra)
-    assert not (tmp_path / "x").exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_step_count_capped():
+    from posture_opt.trajectory.profiles import MAX_STEPS
+
+    assert len(time_grid(4.0, 4.0 / MAX_STEPS)) == MAX_STEPS + 1  # the cap itself is allowed
+    with pytest.raises(InputError) as err:
+        time_grid(4.0, 1e-6)
+    assert err.value.key == "--dt" and "duration / dt = 4 s / 1e-06 s = 4e+06 steps; at most 100000" in err.value.found
+
+
+# ---- the output folder ------------------------------------------------------------------------
+def _no_planning(*a, **k):
+    raise AssertionError("planned before the output folder was checked")
+
+
+def test_folder_of_other_files_refused_before_planning(tmp_path, monkeypatch):
+    monkeypatch.setattr(cmd, "plan_trajectory", _no_planning)
+    precious = tmp_path / "precious"
+    precious.mkdir()
+    (precious / "thesis.txt").write_text("x")
+    with pytest.raises(InputError) as err:
+        run_cmd(CASE3, "--pose", "Px=0.1", "--no-figures", "--out", precious)
+    assert err.value.key == "--out" and "refusing to replace it" in err.value.found
+    assert [p.name for p in precious.iterdir()] == ["thesis.txt"] and (precious / "thesis.txt").read_text() == "x"
+    assert [p.name for p in tmp_path.iterdir()] == ["precious"]  # no stage left beside it
+    (tmp_path / "afile").write_text("y")
+    with pytest.raises(InputError) as err:
+        run_cmd(CASE3, "--pose", "Px=0.1", "--no-figures", "--out", tmp_path / "afile")
+    assert "is not a folder" in err.value.found and (tmp_path / "afile").read_text() == "y"
+
+
+@pytest.mark.parametrize("out, earlier", [(".", False), (".", True), ("..", True)],
+                         ids=["dot-of-other-files", "dot-an-earlier-output", "dot-dot"])
+def test_working_folder_refused_without_traceback(tmp_path, monkeypatch, capsys, out, earlier):
+    from posture_opt import cli
+    from posture_opt.report.atomic import MARKER
+
+    monkeypatch.setattr(cmd, "plan_trajectory", _no_planning)
+    here = tmp_path / "work" / "here"
+    here.mkdir(parents=True)
+    (here / (MARKER if earlier else "notes.txt")).write_text("x")
+    monkeypatch.chdir(here)
+    assert cli.main(["trajectory", str(CASE3), "--pose", "Px=0.1", "--no-figures", "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: command line: key '--out'") and "Traceback" not in err
+    assert "working folder" in err
+    assert sorted(p.name for p in here.iterdir()) == [MARKER if earlier else "notes.txt"]
+    assert [p.name for p in here.parent.iterdir()] == ["here"]  # no ..old-* / ..stage-* folders
+
+
+def test_earlier_output_replaced_as_a_whole(tmp_path):
+    from posture_opt.report.atomic import MARKER
+
+    out = tmp_path / "run"
+    assert run_cmd(CASE3, "--pose", TARGET_POSE, "--no-figures", "--out", out) == 0
+    assert (out / MARKER).exists()
+    (out / "stale.txt").write_text("left by hand inside an earlier output")
+    assert run_cmd(CASE3, "--pose", "Px=0.1", "--no-figures", "--out", out) == 0
+    assert sorted(p.name for p in out.iterdir()) == sorted([MARKER, "trajectory.csv", "summary.json"])
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]
 
 
 def test_unreachable_step_reported_and_written(tmp_path, capsys):
     out = tmp_path / "bad"
-    out.mkdir()
-    (out / "stale.txt").write_text("from an earlier run")
+    out.mkdir()  # an empty folder is (re)placed
     assert run_cmd(CASE3, "--pose", UNREACHABLE_POSE, "--out", out, "--no-figures") == 3
     err = capsys.readouterr().err
     assert "t = 2.800 s: IK cannot reach right_leg (r_sole)" in err
     assert "reach margin -0.007893" in err
-    assert not (out / "stale.txt").exists()  # the directory was replaced as a whole
     header, rows = read_csv(out / "trajectory.csv")
     assert len(rows) == 21
     status = [r[header.index("status")] for r in rows]
@@ -279,3 +374,111 @@ def test_singular_target_has_finite_joint_speeds():
     q_h = p.evaluate(p.initial_design + s_h * (target - p.initial_design))["q"]
     np.testing.assert_allclose(tr.q_dot[-1], (tr.q[-1] - q_h) / h, atol=1e-3)
     assert abs(tr.q_dot[-1][13]) > 0.1  # the right elbow arrives moving
+
+
+def _straight_arm_target(dx_m: float = 0.0) -> np.ndarray:
+    """Both arms straight at the end (shoulder at the palm's height, 0.5 m behind it), moved by dx."""
+    ry = math.radians(4.0)
+    return np.array([0.5164213562 - 0.5 - 0.1 * math.sin(ry) + dx_m, 0.7085786438 - 0.1 * math.cos(ry), ry])
+
+
+@pytest.mark.parametrize("dx, reached", [(-1e-13, True), (1e-13, True), (-3e-13, False)],
+                         ids=["margin=-1e-12:reached", "margin=+1e-12", "margin=-3e-12:not-reached"])
+def test_reach_tolerance_is_summarys(problem, dx, reached):
+    """Straight arms whose rounding leaves a reach margin of about +-1e-12 (10 per m of dx): the
+    plan marks a step exactly when summary.unreachable_limbs does (reach margin < -REACH_TOL), and
+    at a reached straight end the elbows take the one-sided limit, not the clamped IK's 0."""
+    from posture_opt.model.ik import REACH_TOL
+    from posture_opt.summary import unreachable_limbs
+
+    target = _straight_arm_target(dx)
+    ev = problem.evaluate(target)
+    arms = ev["reach_margin"][2:]
+    assert np.all(np.abs(arms) < 5 * REACH_TOL) and (np.min(arms) < 0) == (dx < 0)  # the case is as meant
+    assert (not unreachable_limbs(problem, ev)) == reached
+    tr = plan_trajectory(problem, target, make_profile("trapezoid", 4.0), 0.2)
+    assert (tr.status[-1] == "ok") == reached
+    if reached:
+        exact = plan_trajectory(problem, _straight_arm_target(0.0), make_profile("trapezoid", 4.0), 0.2)
+        assert abs(exact.q_dot[-1][13]) > 0.4  # the right elbow arrives moving (see the next test)
+        np.testing.assert_allclose(tr.q_dot[-1], exact.q_dot[-1], rtol=0, atol=1e-2)
+    else:
+        assert tr.status[-1] == "unreachable:right_arm;unreachable:left_arm" and np.all(np.isnan(tr.q_dot[-1]))
+
+
+def test_singular_end_of_the_quintic_is_at_rest(problem):
+    """s' = s'' = 0 at the quintic's end: the straight elbow's angle goes as (T - t)^(3/2), speed -> 0."""
+    tr = plan_trajectory(problem, _straight_arm_target(), make_profile("quintic", 4.0), 0.2)
+    assert tr.ok and np.array_equal(tr.q_dot[-1], np.zeros(18))
+    h = 1e-3  # the backward quotient shrinks like sqrt(h)
+    s_h = float(make_profile("quintic", 4.0).s(np.array([4.0 - h]))[0])
+    q_h = problem.evaluate(problem.initial_design + s_h * (_straight_arm_target() - problem.initial_design))["q"]
+    assert abs((tr.q[-1][13] - q_h[13]) / h) < 0.05
+
+
+# ---- figures ----------------------------------------------------------------------------------
+def test_figures_are_byte_stable(problem, paper_run, tmp_path):
+    """A second write of the same trajectory gives the same bytes (no SVG date, fixed ids): the
+    reproduce report's trajectory folder only changes when the trajectory does."""
+    from posture_opt.trajectory.figures import write_figures
+
+    traj = plan_trajectory(problem, TARGET, make_profile(), 0.2)
+    names = write_figures(tmp_path, problem, traj)
+    assert len(names) == 7
+    for name in names:
+        assert (tmp_path / name).read_bytes() == (paper_run[1] / name).read_bytes(), name
+    svg = (tmp_path / "joints.svg").read_text()
+    assert "<dc:date>" not in svg and "<dc:format>image/svg+xml</dc:format>" in svg
+
+
+def test_save_figure_shared_by_the_report(tmp_path):
+    """report.figures.save is plotting.save.save_figure (the one stable-SVG setting)."""
+    from matplotlib.figure import Figure
+
+    from posture_opt.plotting.save import save_figure
+    from posture_opt.report import figures as report_figs
+
+    def fig():
+        f = Figure(figsize=(2, 2))
+        f.subplots().plot([0, 1], [1, 0], "o-")
+        return f
+
+    a = report_figs.save(fig(), tmp_path / "a", "figures/x")
+    b = save_figure(fig(), tmp_path / "b", "figures/x", dpi=110)
+    assert [p.relative_to(tmp_path / "a") for p in a] == [Path("figures/x.png"), Path("figures/x.svg")]
+    for pa, pb in zip(a, b):
+        assert pa.read_bytes() == pb.read_bytes()
+    assert "<dc:date>" not in a[1].read_text()
+
+
+class _Steps:
+    """What gif_frames reads of a Trajectory: the time steps."""
+
+    def __init__(self, duration_s, dt_s):
+        self.t_s = time_grid(duration_s, dt_s)
+        self.n_steps = len(self.t_s)
+
+
+@pytest.mark.parametrize("T, dt, frames, frame_s", [(4.0, 0.2, 21, 0.2), (4.0, 0.04, 101, 0.04), (4.0, 0.002, 101, 0.04),
+                                                  (4.0, 4e-5, 101, 0.04), (1.0, 0.3, 5, 0.3), (100.0, 0.04, 229, 0.44)],
+                         ids=["paper", "25fps", "dt=2ms", "max-steps", "uneven", "long"])
+def test_gif_frames_real_time_and_capped(T, dt, frames, frame_s):
+    from posture_opt.trajectory.figures import GIF_MAX_FRAMES, gif_frames
+
+    steps = _Steps(T, dt)
+    idx, seconds = gif_frames(steps)
+    assert len(idx) == frames <= GIF_MAX_FRAMES + 1 and seconds == pytest.approx(frame_s)
+    assert idx[0] == 0 and idx[-1] == steps.n_steps - 1 and np.all(np.diff(idx) > 0)
+    stride = idx[1] - idx[0]
+    assert np.all(np.diff(idx)[:-1] == stride)  # evenly spaced but for the last (always shown)
+
+
+def test_gif_of_small_steps_is_subsampled(problem, tmp_path):
+    from PIL import Image
+
+    from posture_opt.trajectory.figures import write_gif
+
+    traj = plan_trajectory(problem, TARGET, make_profile("trapezoid", 0.4), 0.01)  # 41 steps of 10 ms
+    assert write_gif(tmp_path / "v.gif", problem, traj) == 11
+    with Image.open(tmp_path / "v.gif") as gif:
+        assert gif.n_frames == 11 and gif.info["duration"] == 40  # every 4th step, still real time

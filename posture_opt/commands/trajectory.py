@@ -3,7 +3,10 @@
 Moves the body from the problem's initial pose (or ``--start``) to the target along a straight
 line with a velocity profile (the paper's Section III.2) and writes into DIR: trajectory.csv,
 summary.json, profile/snapshots/joints figures (PNG and SVG) and side_view.gif. DIR is replaced
-atomically (written beside it, then renamed into place).
+atomically (``posture_opt.report.atomic``: staged beside it, then renamed into place), and only
+when it is new, empty or an earlier posture-opt output (its marker file); a folder of other files,
+the working folder or one containing it is refused before any planning. The time step is capped
+at ``MAX_STEPS`` steps over the duration.
 
 Exit status: 0 every step reachable within the torque limits; 3 some step is not (each one
 reported with its time, limb or joint and value; everything computed is still written, the
@@ -14,6 +17,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -21,9 +25,11 @@ import numpy as np
 
 from ..errors import InputError
 from ..problem import load_problem
-from ..trajectory.io import atomic_dir, summary_dict, write_csv, write_json
+from ..report.atomic import atomic_dir, prepare_stage
+from ..trajectory.io import summary_dict, write_csv, write_json
 from ..trajectory.plan import plan_trajectory
-from ..trajectory.profiles import (DEFAULT_ACCEL_SHARE, DEFAULT_DT_S, DEFAULT_DURATION_S, PROFILES, make_profile)
+from ..trajectory.profiles import (DEFAULT_ACCEL_SHARE, DEFAULT_DT_S, DEFAULT_DURATION_S, MAX_STEPS, PROFILES,
+                                   make_profile, time_grid)
 from .common import parse_pose_arg
 
 MAX_ISSUE_LINES = 12
@@ -33,40 +39,67 @@ def register(sub) -> None:
     p = sub.add_parser("trajectory", help="straight-line trajectory from the initial posture to a target, with figures")
     p.add_argument("problem", help="problem YAML file")
     target = p.add_mutually_exclusive_group(required=True)
-    target.add_argument("--to", metavar="RESULT.json", help="target: the design of a `solve --json` output")
+    target.add_argument("--to", metavar="RESULT.json",
+                        help="target: the design of a `solve --json` output of this problem (status optimal or feasible)")
     target.add_argument("--pose", help="target design values, e.g. Px=0.03,Pz=0.61,Ry=-1 (m, deg)")
     p.add_argument("--start", help="start design values (default: the problem's initial pose)")
     p.add_argument("--profile", default="trapezoid", choices=PROFILES, help="velocity profile (default trapezoid)")
     p.add_argument("--duration", type=float, default=DEFAULT_DURATION_S, help="duration [s] (default 4)")
-    p.add_argument("--dt", type=float, default=DEFAULT_DT_S, help="time step [s] (default 0.2)")
+    p.add_argument("--dt", type=float, default=DEFAULT_DT_S,
+                   help=f"time step [s] (default 0.2; at most {MAX_STEPS} steps over the duration)")
     p.add_argument("--accel-share", type=float, default=DEFAULT_ACCEL_SHARE,
                    help="trapezoid: share of the duration spent accelerating, and decelerating (default 0.25)")
     p.add_argument("--no-figures", action="store_true", help="write the CSV and summary only")
-    p.add_argument("--out", required=True, help="output directory (replaced)")
+    p.add_argument("--out", required=True,
+                   help="output directory: new, empty or an earlier trajectory/report output (replaced as a whole)")
     p.set_defaults(func=run)
 
 
+TARGET_STATUSES = ("optimal", "feasible")  # a result that found an admissible posture
+
+
 def design_from_result(problem, path: str) -> np.ndarray:
-    """The design (SI) of a ``solve --json`` file: its "design" maps report names to file units."""
+    """The design (SI) of a ``solve --json`` file: its "design" maps report names to file units.
+
+    The file must be a result of this problem ("problem" equal to its name), with a status in
+    TARGET_STATUSES and exactly the problem's design variables, each finite and within its bounds;
+    anything else is an InputError naming the file and the key.
+    """
     try:
         with open(path) as fh:
             doc = json.load(fh)
     except OSError as exc:
-        raise InputError(path, "", "a readable `solve --json` output", str(exc)) from None
+        raise InputError(path, "", "a readable `solve --json` output", exc.strerror or str(exc)) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(path, "", "JSON text (a `solve --json` output)", f"undecodable bytes: {exc.reason}") from None
     except json.JSONDecodeError as exc:
-        raise InputError(path, "", "JSON (a `solve --json` output)", f"invalid JSON: {exc.msg}", exc.lineno) from None
-    design = doc.get("design") if isinstance(doc, dict) else None
+        raise InputError(path, "", "JSON (a `solve --json` output)", f"invalid JSON: {exc.msg} (column {exc.colno})",
+                         exc.lineno) from None
+    if not isinstance(doc, dict):
+        raise InputError(path, "", "a JSON object (a `solve --json` output)", type(doc).__name__)
+    if doc.get("problem") != problem.name:
+        raise InputError(path, "problem", f"a result of problem {problem.name!r} ({problem.path})",
+                         repr(doc.get("problem")) if "problem" in doc else "no problem key")
+    status = doc.get("status")
+    if status not in TARGET_STATUSES:
+        raise InputError(path, "status", f"one of {list(TARGET_STATUSES)} (a result that found an admissible posture)",
+                         repr(status) if "status" in doc else "no status key")
+    design = doc.get("design")
     if not isinstance(design, dict):
-        status = doc.get("status") if isinstance(doc, dict) else None
         raise InputError(path, "design", "a design object (a result that found a posture)",
-                         f"{design!r}" + (f" (status {status})" if status else ""))
+                         f"{design!r} (status {status})")
+    names = [v.report_name for v in problem.design]
+    unknown = sorted(set(design) - set(names))
+    if unknown:
+        raise InputError(path, f"design.{unknown[0]}", f"only the design variables of {problem.name}: {names}",
+                         f"unknown key{'s' if len(unknown) > 1 else ''} {unknown}")
     out = []
     for v in problem.design:
         if v.report_name not in design:
             raise InputError(path, f"design.{v.report_name}", f"a value for each design variable of {problem.name}",
                              f"keys {sorted(design)}")
         value = design[v.report_name]
-        if not isinstance(value, (int, float)) or not math.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise InputError(path, f"design.{v.report_name}", "a finite number", repr(value))
         lo, hi = v.to_file_units(v.lower), v.to_file_units(v.upper)
         if not lo - 1e-9 <= value <= hi + 1e-9:
@@ -75,15 +108,27 @@ def design_from_result(problem, path: str) -> np.ndarray:
     return np.array(out)
 
 
+def check_out_dir(out) -> None:
+    """Refuse an output folder that is the working folder or contains it (it would be swapped away
+    under the running process); the rest (a file, a folder of other files) ``prepare_stage`` refuses."""
+    here = Path.cwd()
+    target = Path(os.path.abspath(Path(out).expanduser()))
+    if target == here or target in here.parents:
+        raise InputError("command line", "--out", "a folder to (re)place that is not the working folder nor contains it",
+                         f"{out!r} is {'the working folder' if target == here else 'a parent of the working folder'}")
+
+
 def run(args) -> int:
     problem = load_problem(args.problem)
     target = design_from_result(problem, args.to) if args.to else parse_pose_arg(problem, args.pose)
     start = parse_pose_arg(problem, args.start) if getattr(args, "start", None) else problem.initial_design
     profile = make_profile(args.profile, args.duration, getattr(args, "accel_share", DEFAULT_ACCEL_SHARE))
-    traj = plan_trajectory(problem, target, profile, args.dt, start_design=start)
+    time_grid(profile.duration_s, args.dt)  # the step and its count, before the output folder is touched
+    check_out_dir(args.out)
+    stage = prepare_stage(args.out)  # refuses a folder of other files: before any planning
 
-    out = Path(args.out)
-    with atomic_dir(out) as tmp:
+    with atomic_dir(args.out, stage) as tmp:
+        traj = plan_trajectory(problem, target, profile, args.dt, start_design=start)
         files = ["trajectory.csv"]
         write_csv(tmp / "trajectory.csv", problem, traj)
         if not getattr(args, "no_figures", False):
@@ -93,6 +138,7 @@ def run(args) -> int:
         files.append("summary.json")
         write_json(tmp / "summary.json", summary_dict(problem, traj, start, target, files))
 
+    out = Path(args.out)
     print(render_text(problem, traj, out))
     if traj.issues:
         for issue in traj.issues[:MAX_ISSUE_LINES]:

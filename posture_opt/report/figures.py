@@ -26,6 +26,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
+from ..plotting.save import save_figure  # noqa: E402
 from ..plotting.side_view import FORCE_SCALE_M_PER_N, add_legend, draw_posture  # noqa: E402
 from ..backends.base import FEASIBILITY_TOL  # noqa: E402
 from .compare import Comparison  # noqa: E402
@@ -44,15 +45,8 @@ SOLVER_COLORS = ("C0", "C1", "C2", "C4", "C5", "C6", "C8", "C9")  # no red (the 
 
 
 def save(fig: Figure, folder, stem: str) -> list[Path]:
-    """Write <folder>/<stem>.png (110 dpi) and .svg; returns both paths."""
-    folder = Path(folder)
-    (folder / stem).parent.mkdir(parents=True, exist_ok=True)
-    paths = [folder / f"{stem}.png", folder / f"{stem}.svg"]
-    fig.savefig(paths[0], dpi=110)
-    fig.set_layout_engine("none")  # the layout is settled by the first save: do not solve it again
-    with matplotlib.rc_context({"svg.hashsalt": stem}):  # stable element ids: a re-run diffs only what changed
-        fig.savefig(paths[1], metadata={"Date": None})
-    return paths
+    """Write <folder>/<stem>.png (110 dpi) and .svg, byte-stable across runs; returns both paths."""
+    return save_figure(fig, folder, stem, dpi=110)
 
 
 def solver_color(c: Comparison, r) -> str:

@@ -6,11 +6,18 @@
   start posture faded in every panel for reference.
 - ``joints``: joint angles [deg] (top row) and torque ratios |tau| / tau_max [%] (bottom row)
   against time, one column a limb; joints at zero throughout are left out (named in the note).
-- ``side_view.gif``: the side view at every step, at real time (1 / dt frames a second).
+- ``side_view.gif``: the side view at real time, a frame every step (1 / dt frames a second)
+  or, for small steps, every few steps (``gif_frames``): a frame lasts at least GIF_MIN_FRAME_S (GIF
+  delays are whole centiseconds, and viewers slow shorter ones down) and there are at most
+  about GIF_MAX_FRAMES frames (each costs a redraw), the last step always shown.
+Time steps are drawn as dots up to MAX_MARKED_STEPS steps, as plain lines beyond.
+PNG and SVG go through ``posture_opt.plotting.save.save_figure``: a re-run writes the same bytes.
 Steps with problems (status not "ok") are marked in red.
 """
 
 from __future__ import annotations
+
+import math
 
 import matplotlib
 
@@ -20,10 +27,29 @@ import numpy as np  # noqa: E402
 from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from ..plotting.save import save_figure  # noqa: E402
 from ..plotting.side_view import (add_legend, draw_forces, draw_posture, draw_scene, force_note,  # noqa: E402
                                   legend_handles)
 
 BAD = "tab:red"
+GIF_MIN_FRAME_S = 0.04  # 25 frames a second at most
+GIF_MAX_FRAMES = 250
+MAX_MARKED_STEPS = 101  # more steps: lines without a dot per step (files stay small)
+
+
+def gif_frames(traj) -> tuple[list[int], float]:
+    """(step indices drawn, seconds a frame): every ``stride``-th step and the last one."""
+    n = traj.n_steps
+    dt = float(traj.t_s[1] - traj.t_s[0]) if n > 1 else 1.0
+    stride = max(1, math.ceil(GIF_MIN_FRAME_S / dt - 1e-9), math.ceil((n - 1) / (GIF_MAX_FRAMES - 1)))
+    idx = list(range(0, n, stride))
+    if idx[-1] != n - 1:
+        idx.append(n - 1)
+    return idx, stride * dt
+
+
+def _dots(traj) -> str:
+    return "o" if traj.n_steps <= MAX_MARKED_STEPS else ""
 
 
 def _bad_spans(traj):
@@ -71,12 +97,14 @@ def figure_profile(problem, traj) -> Figure:
     t = np.linspace(0.0, traj.profile.duration_s, 801)
     L = traj.path_length_m
     ax_v.plot(t, traj.profile.ds_dt(t) * L, "-", color="C0", label="profile")
-    ax_v.plot(traj.t_s, traj.speed_m_s, "o", color="C0", ms=4, label="time steps")
+    if _dots(traj):
+        ax_v.plot(traj.t_s, traj.speed_m_s, "o", color="C0", ms=4, label="time steps")
     ax_v.set_xlabel("t [s]")
     ax_v.set_ylabel("speed [m/s]")
     ax_v.set_title("(a) velocity profile", fontsize=9)
     ax_d.plot(t, traj.profile.s(t) * L, "-", color="C1", label="profile")
-    ax_d.plot(traj.t_s, traj.distance_m, "o", color="C1", ms=4, label="time steps")
+    if _dots(traj):
+        ax_d.plot(traj.t_s, traj.distance_m, "o", color="C1", ms=4, label="time steps")
     ax_d.axhline(L, color="0.5", lw=0.8, ls=":", label=f"path length {L:.4f} m")
     ax_d.set_xlabel("t [s]")
     ax_d.set_ylabel("distance [m]")
@@ -137,8 +165,8 @@ def figure_joints(problem, traj) -> Figure:
         for m, i in enumerate(i for i in chain if moving[i]):
             j = robot.joints[i]
             lab = f"{j.number} {j.name}"
-            ax_q.plot(traj.t_s, np.degrees(traj.q[:, i]), "-o", ms=2.5, color=f"C{m}", label=lab)
-            ax_r.plot(traj.t_s, ratio[:, i], "-o", ms=2.5, color=f"C{m}", label=lab)
+            ax_q.plot(traj.t_s, np.degrees(traj.q[:, i]), "-" + _dots(traj), ms=2.5, color=f"C{m}", label=lab)
+            ax_r.plot(traj.t_s, ratio[:, i], "-" + _dots(traj), ms=2.5, color=f"C{m}", label=lab)
         ax_q.set_title(limb.replace("_", " "), fontsize=9)
         ax_q.set_ylabel("joint angle [deg]" if col == 0 else "")
         ax_r.set_ylabel("torque ratio |tau|/tau_max [%]" if col == 0 else "")
@@ -159,7 +187,7 @@ def figure_joints(problem, traj) -> Figure:
 
 
 def write_gif(path, problem, traj, *, dpi: int = 100) -> int:
-    """The animated side view, one frame a step at 1 / dt frames a second; returns the frame count.
+    """The animated side view at real time, the steps of ``gif_frames``; returns the frame count.
 
     The scene, forces, start posture and legend are drawn once on a fixed layout; each frame
     replaces only the moving posture, its COG path and the title (a re-layout per frame would
@@ -168,7 +196,7 @@ def write_gif(path, problem, traj, *, dpi: int = 100) -> int:
     fig = Figure(figsize=(6.6, 5.0))
     ax = fig.add_axes((0.11, 0.09, 0.62, 0.78))
     xlim, zlim = _limits(problem, traj)
-    dt = float(traj.t_s[1] - traj.t_s[0]) if traj.n_steps > 1 else 1.0
+    idx, frame_s = gif_frames(traj)
     note = force_note(problem)
     draw_posture(ax, problem, traj.pose[0], traj.q[0], color="0.8", forces=False, scene=False, legend=False,
                  adjustable="box", label="start", lw=1.2)
@@ -201,22 +229,22 @@ def write_gif(path, problem, traj, *, dpi: int = 100) -> int:
         title.set_color("black" if ok else BAD)
         return []
 
-    anim = FuncAnimation(fig, frame, frames=traj.n_steps, blit=False, repeat=False)
-    anim.save(str(path), writer=PillowWriter(fps=max(1.0, 1.0 / dt)), dpi=dpi)
-    return traj.n_steps
+    anim = FuncAnimation(fig, frame, frames=idx, blit=False, repeat=False, cache_frame_data=False)
+    anim.save(str(path), writer=PillowWriter(fps=max(1.0, 1.0 / frame_s)), dpi=dpi)
+    return len(idx)
 
 
 FIGURES = {"profile": figure_profile, "snapshots": figure_snapshots, "joints": figure_joints}
 
 
 def write_figures(out_dir, problem, traj) -> list[str]:
-    """Every figure as PNG and SVG, and the GIF, into out_dir; returns the file names written."""
+    """Every figure as PNG and SVG (byte-stable across runs: plotting.save), and the GIF, into out_dir.
+
+    Returns the file names written.
+    """
     names = []
     for stem, make in FIGURES.items():
-        fig = make(problem, traj)
-        for ext in ("png", "svg"):
-            fig.savefig(out_dir / f"{stem}.{ext}", dpi=130)
-            names.append(f"{stem}.{ext}")
+        names += [p.name for p in save_figure(make(problem, traj), out_dir, stem, dpi=130)]
     write_gif(out_dir / "side_view.gif", problem, traj)
     names.append("side_view.gif")
     return names

@@ -1,4 +1,7 @@
-"""Trajectory output: ``trajectory.csv``, ``summary.json``, and the atomic output directory.
+"""Trajectory output: ``trajectory.csv`` and ``summary.json``.
+
+The output folder itself is staged and swapped in by ``posture_opt.report.atomic`` (the one
+implementation: it refuses a folder that is neither empty nor an earlier posture-opt output).
 
 CSV columns (one row a time step; units in the header names):
 ``t_s, s, Px_m, ..., Ry_deg`` (the design variables, file units), ``distance_m, speed_m_s``,
@@ -12,15 +15,10 @@ from __future__ import annotations
 
 import csv
 import json
-import os
-import shutil
-import tempfile
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
 from ..model.objectives import METRIC_NAMES
 
 
@@ -88,36 +86,3 @@ def write_json(path: Path, obj) -> None:
     with open(path, "w") as fh:
         json.dump(obj, fh, indent=2, allow_nan=False)
         fh.write("\n")
-
-
-@contextmanager
-def atomic_dir(out: Path):
-    """Yield a temporary directory beside ``out``; on success it replaces ``out`` in one rename.
-
-    An existing ``out`` directory is moved aside first and removed after the swap; on an
-    exception the temporary directory is removed and ``out`` is left as it was.
-    """
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise InputError("command line", "--out", "a directory (new or existing)", f"'{out}', an existing file")
-    parent = out.resolve().parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError("command line", "--out", "a directory that can be created", f"'{out}': {exc}") from None
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=parent))
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700; the result should look like a plain mkdir
-    try:
-        yield tmp
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    old = None
-    if out.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=parent))
-        os.replace(out, old / out.name)
-    os.replace(tmp, out)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)

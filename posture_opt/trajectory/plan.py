@@ -9,14 +9,16 @@ With the design path X(t) = X_B + s(t) (X_T - X_B) (profiles.py) and pose p(t) =
     r(t)     = closure(p(t), q(t))  residual of every contact (position m, rotation rad)
 
 All steps go through one mapped call per Function. A step is marked when the IK cannot reach a
-limb (negative reach margin, lateral mismatch, a joint past its position limit) or a torque
-passes its limit |tau_i| > tau_max_i; ``issues`` names the time, limb or joint and value.
+limb (``posture_opt.summary.unreachable_limbs``, the one test: a reach margin below -REACH_TOL,
+a lateral mismatch, a joint past its position limit) or a torque passes its limit
+|tau_i| > tau_max_i; ``issues`` names the time, limb or joint and value.
 At an unreachable step q is the IK's clamped answer (its limb misses the contact: the closure
 residual shows by how much), the torques are those of that q, and q_dot is NaN.
-At a reachable step where a limb is exactly straight (reach margin 0, as at case 3's optimum)
-dq/dp is infinite while p' may vanish, and the product is undefined: there q_dot is the
-one-sided limit, the difference quotient of the exact IK angles over h = 1e-7 T towards the
-inside of the time interval (the elbow of a straight-line approach arrives at the singular
+At a reachable step where a limb is exactly straight (|reach margin| <= REACH_TOL, as at case
+3's optimum) dq/dp is infinite (or, on the clamped side of the acos, a spurious 0) while p' may
+vanish, and the product is undefined: there that limb's joints take the
+one-sided limit, the difference quotient of the exact IK angles over a short h (>= 1e-7 T, see
+``_one_sided_q_dot``) towards the inside of the time interval (the elbow of a straight-line approach arrives at the singular
 posture with a finite, non-zero speed, which this shows rather than hides).
 """
 
@@ -28,6 +30,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ..model.ik import REACH_TOL
 from ..summary import unreachable_limbs
 from .profiles import VelocityProfile, time_grid
 
@@ -88,13 +91,37 @@ def ik_velocity_function(problem) -> ca.Function:
                        ["q", "q_dot"])
 
 
+ONE_SIDED_MIN_DS = 1e-8  # the one-sided quotient moves s by at least this (far beyond REACH_TOL's rounding)
+
+
 def _one_sided_q_dot(problem, profile, start, target, t_k, q_k) -> np.ndarray:
-    """The limit of q'(t) at a singular step, from the exact IK at t_k -/+ h (see the module doc)."""
+    """The limit of q'(t) at a singular step, from the exact IK at t_k -/+ h (see the module doc).
+
+    h starts at 1e-7 T and grows tenfold (to 1e-2 T at most) until |s(t_k + h) - s(t_k)| >=
+    ONE_SIDED_MIN_DS: where s' = 0 (the ends of the trapezoid and quintic) s moves only by O(h^2),
+    and a shorter h would stay within the rounding of the straight limb (margins of +-REACH_TOL),
+    where the angles do not move at all.
+
+    Near the singular posture the straight limb's angle goes as sqrt(delta s) (acos(1 - x) ~
+    sqrt(2 x)), so the limit depends on how s leaves the step: finite where s' = 0 and s'' != 0
+    (the trapezoid's ends: delta s ~ tau^2), 0 where s' = s'' = 0 (the quintic's ends: ~ tau^3,
+    returned exactly), infinite where s' != 0 (the linear profile's ends, or mid-path), where the
+    quotient is only a large finite stand-in.
+    """
     T = profile.duration_s
-    h = 1e-7 * T * (-1.0 if t_k > T / 2 else 1.0)
-    s_h = float(profile.s(np.array([t_k + h]))[0])
+    tk = np.array([t_k])
+    if abs(float(profile.ds_dt(tk)[0])) * T < 1e-12 and abs(float(profile.d2s_dt2(tk)[0])) * T**2 < 1e-12:
+        return np.zeros_like(q_k)
+    sign = -1.0 if t_k > T / 2 else 1.0
+    s_k = float(profile.s(np.array([t_k]))[0])
+    h = 1e-7 * T
+    while True:
+        s_h = float(profile.s(np.array([t_k + sign * h]))[0])
+        if abs(s_h - s_k) >= ONE_SIDED_MIN_DS or h >= 1e-2 * T:
+            break
+        h *= 10.0
     q_h = problem.evaluate(start + s_h * (target - start))["q"]
-    return (q_h - q_k) / h
+    return (q_h - q_k) / (sign * h)
 
 
 def plan_trajectory(problem, target_design, profile: VelocityProfile, dt_s: float, start_design=None) -> Trajectory:
@@ -132,7 +159,7 @@ def plan_trajectory(problem, target_design, profile: VelocityProfile, dt_s: floa
             marks.append(f"unreachable:{u['limb']}")
             margin = float(row["reach_margin"][[c.name for c in robot.contacts].index(u["contact"])])
             issues.append({"time_s": float(t[k]), "kind": "unreachable", "limb": u["limb"], "joint": None,
-                           "value": margin, "limit": 0.0,
+                           "value": margin, "limit": -REACH_TOL,
                            "message": f"t = {t[k]:.3f} s: IK cannot reach {u['limb']} ({u['contact']}): {u['reason']}"})
         reachable = not marks
         over = np.abs(ev["tau_Nm"][k]) - tau_max
@@ -146,7 +173,11 @@ def plan_trajectory(problem, target_design, profile: VelocityProfile, dt_s: floa
         status.append(";".join(marks) if marks else "ok")
         if not reachable:  # dq/dpose does not exist where the IK clamps: no joint velocity
             q_dot[k] = np.nan
-        elif not np.all(np.isfinite(q_dot[k])):
-            q_dot[k] = _one_sided_q_dot(problem, profile, start, target, t[k], q[k])
+        else:  # a straight limb (|margin| <= REACH_TOL): its joints take the one-sided limit
+            singular = {i for c, m in zip(robot.contacts, row["reach_margin"]) if abs(m) <= REACH_TOL for i in c.chain}
+            singular |= {int(i) for i in np.flatnonzero(~np.isfinite(q_dot[k]))}
+            if singular:
+                idx = sorted(singular)
+                q_dot[k][idx] = _one_sided_q_dot(problem, profile, start, target, t[k], q[k])[idx]
     return Trajectory(problem.name, profile, t, s, sd, sdd, design, pose, pose_dot, L, s * L, sd * L, ev["q"], q_dot,
                       ev["tau_Nm"], ev["metrics"], closure_max, tuple(status), tuple(issues))

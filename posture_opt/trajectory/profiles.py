@@ -29,6 +29,7 @@ from ..errors import InputError
 DEFAULT_DURATION_S = 4.0
 DEFAULT_DT_S = 0.2
 DEFAULT_ACCEL_SHARE = 0.25
+MAX_STEPS = 100_000  # each step costs an IK, torques and a CSV row: a tiny dt would run for hours
 
 
 @dataclass(frozen=True)
@@ -106,14 +107,19 @@ def time_grid(duration_s: float, dt_s: float) -> np.ndarray:
     """Times 0, dt, 2 dt, ... and always the end T [s].
 
     When dt does not divide T the last interval is shorter (T is never skipped); a step within
-    1e-9 dt of T is taken as T. A step that is not positive, or larger than T, is an InputError.
+    1e-9 dt of T is taken as T. A step that is not positive, larger than T, or so small that
+    T / dt exceeds MAX_STEPS is an InputError.
     """
     duration_s = _positive("--duration", duration_s, "s")
     dt_s = _positive("--dt", dt_s, "s")
     if dt_s > duration_s:
         raise InputError("command line", "--dt", f"a time step no larger than the duration ({duration_s:g} s)",
                          f"{dt_s:g} s")
-    n = int(math.floor(duration_s / dt_s + 1e-9))
+    ratio = duration_s / dt_s
+    if ratio > MAX_STEPS:
+        raise InputError("command line", "--dt", f"at most {MAX_STEPS} steps over the duration",
+                         f"duration / dt = {duration_s:g} s / {dt_s:g} s = {ratio:.6g} steps; at most {MAX_STEPS}")
+    n = int(math.floor(ratio + 1e-9))
     t = dt_s * np.arange(n + 1)
     if duration_s - t[-1] > 1e-9 * dt_s:
         t = np.append(t, duration_s)
