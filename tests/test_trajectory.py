@@ -354,6 +354,11 @@ def test_torque_limit_step_reported(tmp_path, capsys):
     kinds = {(i["kind"], i["joint"], i["limb"]) for i in summary["issues"]}
     assert kinds == {("torque_limit", "l_hip_pitch", "left_leg")}
     assert summary["failed_steps"] == 21  # |tau_9| stays above 50 Nm all the way (28 % of 189.8 = 53 Nm)
+    # a problem that does not declare torque limits as constraints: the same torques are no failure
+    problem_path.write_text(CASE3.read_text().replace("constraints: [torque_limits, ik_exists]",
+                                                      "constraints: [ik_exists]"))
+    capsys.readouterr()
+    assert run_cmd(problem_path, "--pose", TARGET_POSE, "--out", tmp_path / "free", "--no-figures") == 0
 
 
 def test_singular_target_has_finite_joint_speeds():

@@ -151,6 +151,7 @@ def plan_trajectory(problem, target_design, profile: VelocityProfile, dt_s: floa
 
     status, issues = [], []
     tau_max = problem.torque_max_Nm
+    limits_declared = "torque_limits" in problem.constraints  # the problem's constraints decide
     robot = problem.robot
     for k in range(n):
         marks = []
@@ -163,7 +164,7 @@ def plan_trajectory(problem, target_design, profile: VelocityProfile, dt_s: floa
                            "message": f"t = {t[k]:.3f} s: IK cannot reach {u['limb']} ({u['contact']}): {u['reason']}"})
         reachable = not marks
         over = np.abs(ev["tau_Nm"][k]) - tau_max
-        for i in np.flatnonzero(over > 0) if reachable else []:
+        for i in np.flatnonzero(over > 0) if reachable and limits_declared else []:
             j = robot.joints[i]
             marks.append(f"torque_limit:{j.name}")
             issues.append({"time_s": float(t[k]), "kind": "torque_limit", "limb": robot.limb_of_joint(i),
