@@ -208,6 +208,19 @@ def test_same_seed_same_design_bit_for_bit(problems, paper):
     assert c.found and c.seed == 8 and c.design.tobytes() != a.design.tobytes()
 
 
+def test_negative_seed_is_its_own_seed_mod_2_32(problems, paper):
+    """Any int seeds the run, taken mod 2^32 (seeds.py): -1 is 2^32 - 1, not 1 (Python's
+    random.seed would take |seed|), and the global random is seeded with exactly that."""
+    prof = small(paper, population=10, generations=3)
+    a, b = ga.solve(problems[1], prof, -1), ga.solve(problems[1], prof, 2**32 - 1)
+    assert a.seed == -1 and a.design.tobytes() == b.design.tobytes() and a.history == b.history
+    assert ga.solve(problems[1], prof, 1).design.tobytes() != a.design.tobytes()
+    with ga._seeded_global_random(-1) as rng:
+        x = rng.random()
+    random.seed(2**32 - 1)
+    assert x == random.random()
+
+
 def test_no_seed_reports_the_one_drawn(problems, paper):
     r = ga.solve(problems[2], small(paper, population=10, generations=2), None)
     assert isinstance(r.seed, int)

@@ -16,6 +16,7 @@ import pytest
 from posture_opt.backends import grid
 from posture_opt.backends.base import FEASIBILITY_TOL, gap, sense_sign
 from posture_opt.backends.registry import load_profile
+from posture_opt.backends.unmet import UnmetTally
 from posture_opt.errors import InputError
 from posture_opt.problem import load_problem
 from posture_opt.solve import run_profile
@@ -154,15 +155,19 @@ def test_torque_limits_unmeetable_names_the_joints(problem_copy, profile):
     p = _edited_case1(problem_copy, "force.yaml", [("[80, 0, 180]", "[8000, 0, 18000]"), ("[-80, 0, 0]", "[-8000, 0, 0]")])
     r = run_profile(p, with_options(profile, resolution=10), 0)
     assert r.status == "infeasible"
-    assert "torque limit of joint" in r.message and "exceeded in every reachable cell" in r.message
     assert "IK of" not in r.message
-    # cross-check the named joints: over the limit at every reachable cell of the same grid
+    # cross-check the named joints: over the limit at every reachable cell of the same grid, each
+    # with the least |tau| over those cells
     axes = [np.linspace(v.lower, v.upper, 10) for v in p.design]
     ev = p.evaluate_batch(grid._cells(axes, np.arange(1000)))
     reach = ev["ik_violation"][:, 0] == 0
+    assert f"torque limits not met at any of the {int(reach.sum())} IK-feasible cells: " in r.message
     over_everywhere = np.all(np.abs(ev["tau_Nm"][reach]) > p.torque_max_Nm, axis=0)
     named = [j for j in p.robot.joints if f"joint {j.number} {j.name} " in r.message]
     assert named and [j.index for j in named] == list(np.flatnonzero(over_everywhere))
+    for j in named:
+        need = np.min(np.abs(ev["tau_Nm"][reach, j.index]))
+        assert f"joint {j.number} {j.name} needs {need:.4g} Nm > {j.torque_max_Nm:g} Nm" in r.message
 
 
 def test_more_design_variables_than_allowed_is_refused(problems, profile):
@@ -175,6 +180,37 @@ def test_bad_resolution_list_is_an_input_error(problems, profile):
     with pytest.raises(InputError) as exc:
         grid.solve(problems[1], with_options(profile, resolution=[10, 10]), 0)
     assert exc.value.key == "options.resolution"
+
+
+def _grid_profile(tmp_path, resolution: str):
+    text = (SOLVERS / "grid.yaml").read_text()
+    lines = text.splitlines()
+    k = [ln.startswith("  resolution:") for ln in lines].index(True)
+    lines[k] = f"  resolution: {resolution}"
+    path = tmp_path / "res.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    return path, k + 1
+
+
+@pytest.mark.parametrize("resolution", ["1", "0", "-3", "[5, 1, 4]", "[]"], ids=["one", "zero", "negative",
+                                                                           "one-in-list", "empty-list"])
+def test_resolution_below_two_is_refused_at_load(tmp_path, resolution):
+    path, line = _grid_profile(tmp_path, resolution)
+    with pytest.raises(InputError) as exc:
+        load_profile(path)
+    assert exc.value.key == "options.resolution" and exc.value.line == line
+    assert ">= 2" in exc.value.expected and exc.value.found == resolution
+
+
+def test_resolution_of_wrong_length_is_an_input_error_at_solve(tmp_path, problems):
+    """The length depends on the problem: the profile loads, solve refuses it, naming file and line
+    (run_profile lets it through as bad input, not a failed result)."""
+    path, line = _grid_profile(tmp_path, "[5, 5]")
+    prof = load_profile(path)
+    with pytest.raises(InputError) as exc:
+        run_profile(problems[1], prof, 0)
+    assert (exc.value.file, exc.value.key, exc.value.line) == (str(path), "options.resolution", line)
+    assert "a list of 3" in exc.value.expected and "(Px, Pz, Ry)" in exc.value.expected
 
 
 def test_resolution_per_variable(problems, profile):
@@ -190,3 +226,36 @@ def test_unknown_profile_option_names_the_key(tmp_path):
     with pytest.raises(InputError) as exc:
         load_profile(path)
     assert "resolutoin" in str(exc.value) and exc.value.line is not None
+
+
+def _fake_batch(p, tau_rows, ik_violation):
+    """An evaluate_batch-shaped dict: every limb reached unless ik_violation > 0, the given torques."""
+    tau = np.array(tau_rows, float)
+    n, nc = tau.shape[0], len(p.robot.contacts)
+    ikv = np.array(ik_violation, float)[:, None]
+    excess = np.nansum(np.maximum(0, np.abs(tau) / p.torque_max_Nm - 1), axis=1, keepdims=True)
+    return {"reach_margin": np.where(ikv > 0, -0.1, 0.2) * np.ones((n, nc)), "lateral_error_m": np.zeros((n, nc)),
+            "limit_excess_rad": np.zeros((n, nc)), "ik_violation": ikv, "tau_Nm": tau,
+            "torque_excess": np.where(np.isnan(tau).any(axis=1, keepdims=True), 1.0, excess)}
+
+
+def test_unmet_tally_names_joints_over_at_every_reachable_design(problems):
+    """unmet.py (shared by grid, IPOPT, GA): per-joint least |tau| over the IK-feasible designs
+    only; rows of NaN torques count as not within the limits but name no joint."""
+    p = problems[1]
+    tmax = p.torque_max_Nm
+    ok = 0.5 * tmax
+    over3 = ok.copy()
+    over3[2] = 1.5 * tmax[2]
+    over3b = ok.copy()
+    over3b[2] = 1.2 * tmax[2]  # joint 3 over at both reachable rows: named, with the smaller |tau|
+    nan = np.full_like(ok, np.nan)
+    t = UnmetTally(p)
+    t.add(_fake_batch(p, [over3, over3b, ok * 0.1, nan], [0, 0, 1.0, 0]))  # row 2: IK fails (its torques ignored)
+    assert (t.n, t.reachable, t.with_torques, t.all_torque_ok) == (4, 3, 2, 0)
+    (part,) = t.parts("cells")
+    j = p.robot.joints[2]
+    assert part == (f"torque limits not met at any of the 3 IK-feasible cells: joint {j.number} {j.name} needs "
+                    f"{1.2 * tmax[2]:.4g} Nm > {j.torque_max_Nm:g} Nm (the least |tau| among them)")
+    t.add(_fake_batch(p, [ok], [0]))  # one design within every limit: nothing unmet
+    assert t.parts("cells") == []

@@ -7,17 +7,18 @@ forces (limit 57.8), so min (tau_max - |tau|) <= 57.8, reached with both arms st
 horizontal, the shoulder at the palm's height 0.5 m behind it.
 """
 
+import dataclasses
 import math
-import shutil
 
 import casadi as ca
 import numpy as np
 import pytest
 
-from posture_opt.backends import ipopt
+from posture_opt.backends import ipopt, ipopt_check
 from posture_opt.backends.base import FEASIBILITY_TOL, gap
 from posture_opt.backends.registry import load_profile
 from posture_opt.backends.smooth import SmoothOps
+from posture_opt.cli import main
 from posture_opt.errors import InputError
 from posture_opt.model.objectives import EXACT, OBJECTIVES
 from posture_opt.problem import load_problem
@@ -55,8 +56,6 @@ def results(problems, profile):
 
 
 def with_options(profile, **update):
-    import dataclasses
-
     return dataclasses.replace(profile, options=profile.options.model_copy(update=update))
 
 
@@ -249,12 +248,174 @@ def test_unknown_profile_option_names_the_key(tmp_path):
     assert "n_startz" in str(exc.value) and exc.value.line is not None
 
 
-def test_unknown_ipopt_option_names_the_key(tmp_path, problems):
-    path = tmp_path / "bad-ipopt.yaml"
-    shutil.copy(SOLVERS / "ipopt.yaml", path)
-    path.write_text(path.read_text().replace("    max_iter: 500", "    max_iter: 500\n    no_such_option: 1"))
-    prof = load_profile(path)
+def _profile_with(tmp_path, line: str, name="bad-ipopt.yaml"):
+    """solvers/ipopt.yaml with ``line`` added to its ipopt block (replacing the key's own line); (path, its line)."""
+    key = line.split(":")[0]
+    lines = [ln for ln in (SOLVERS / "ipopt.yaml").read_text().splitlines() if not ln.startswith(f"    {key}:")]
+    at = lines.index("  ipopt:                         # any IPOPT option, passed through as ipopt.<key>") + 1
+    lines.insert(at, f"    {line}")
+    path = tmp_path / name
+    path.write_text("\n".join(lines) + "\n")
+    return path, at + 1
+
+
+HSL = ipopt_check.probe({"ipopt.linear_solver": "ma57", "ipopt.sb": "yes", "ipopt.print_level": 0,
+                               "print_time": False}) is None
+
+
+@pytest.mark.parametrize("line, found", [
+    ("no_such_option: 1", "unknown key 'no_such_option'"),
+    pytest.param("linear_solver: ma57", "'ma57': IPOPT cannot use it", marks=pytest.mark.skipif(
+        HSL, reason="this IPOPT loads HSL: ma57 is a valid choice here")),
+    ("linear_solver: no_such_solver", "not a valid setting of linear_solver (IPOPT allows ma27, ma57"),
+    ("mu_strategy: bogus", "IPOPT allows monotone, adaptive"),
+    ("tol: -1", "-1: not a valid setting of tol (IPOPT allows 0 < value <= +inf)"),
+    ("tol: abc", "wrong type"),
+    ("print_level: 13", "0 <= value <= 12"),
+], ids=["unknown-key", "ma57-without-hsl", "unknown-linear-solver", "bad-string", "out-of-range", "wrong-type",
+        "print-level"])
+def test_ipopt_option_refused_at_load_names_key_and_line(tmp_path, line, found):
+    """IPOPT itself checks the options when the profile is loaded (so `validate` catches them):
+    an InputError naming options.ipopt.<key> at its line, not a failed solve."""
+    path, lineno = _profile_with(tmp_path, line)
+    key = line.split(":")[0]
+    with pytest.raises(InputError) as exc:
+        load_profile(path)
+    assert exc.value.key == f"options.ipopt.{key}"
+    assert exc.value.line == lineno and path.read_text().splitlines()[lineno - 1] == f"    {line}"
+    assert found in exc.value.found, exc.value.found
+    assert main(["validate", str(path)]) == 2
+
+
+def test_accepted_ipopt_options_load(tmp_path):
+    for line in ("max_iter: 0", "linear_solver: mumps", "hessian_approximation: limited-memory"):
+        path, _ = _profile_with(tmp_path, line)
+        assert load_profile(path).options.ipopt[line.split(":")[0]] is not None
+    assert main(["validate", *map(str, sorted(SOLVERS.glob("*.yaml")))]) == 0
+
+
+def test_ipopt_option_refused_at_solve_when_built_in_code(problems, profile):
+    """A profile changed after load_profile (or built in code) is checked again by solve."""
+    bad = with_options(profile, ipopt={**profile.options.ipopt, "linear_solver": "no_such_solver"})
+    with pytest.raises(InputError) as exc:
+        run_profile(problems[1], bad, 0)
+    assert exc.value.key == "options.ipopt.linear_solver" and exc.value.file == str(profile.path)
+
+
+def test_start_of_wrong_length_is_an_input_error_at_solve(tmp_path, problems):
+    text = (SOLVERS / "ipopt.yaml").read_text()
+    path = tmp_path / "short-start.yaml"
+    path.write_text(text.replace("  starts: []", "  starts: [[0.05, 0.7]]"))
+    prof = load_profile(path)  # the problem decides the length: loads
     with pytest.raises(InputError) as exc:
         run_profile(problems[1], prof, 0)
-    assert exc.value.key == "options.ipopt.no_such_option"
-    assert exc.value.line == path.read_text().splitlines().index("    no_such_option: 1") + 1
+    assert exc.value.key == "options.starts[0]" and exc.value.file == str(path)
+    assert exc.value.line == [ln.startswith("  starts: []") for ln in text.splitlines()].index(True) + 1
+    assert "3 values" in exc.value.expected and "Ry [deg]" in exc.value.expected
+    path.write_text(text.replace("  starts: []", "  starts: [[0.05, 0.7, 1.0], [0.05, 0.7]]"))
+    with pytest.raises(InputError) as exc:  # ragged: wrong for every problem, caught at load
+        load_profile(path)
+    assert exc.value.key == "options.starts" and "one length" in exc.value.expected
+
+
+# ---- seeds ---------------------------------------------------------------------------------------
+def test_any_int_seeds_the_starts_modulo_2_32(problems, profile):
+    """Seeds are taken mod 2^32 (seeds.py): a negative seed is valid, -5 and 2^32 - 5 draw the
+    same starts, -5 and 5 different ones."""
+    a = np.array(ipopt.start_designs(problems[1], profile.options, -5))
+    np.testing.assert_array_equal(a, np.array(ipopt.start_designs(problems[1], profile.options, 2**32 - 5)))
+    assert not np.allclose(a[1:], np.array(ipopt.start_designs(problems[1], profile.options, 5))[1:])
+    np.testing.assert_array_equal(a[1:], [problems[1].lower + u * (problems[1].upper - problems[1].lower)
+                                          for u in np.random.default_rng(2**32 - 5).random((4, 3))])
+
+
+def _small_profiles():
+    from posture_opt.backends import ga, grid
+    from posture_opt.backends.base import Profile
+
+    return {"ipopt": Profile("t-ipopt", "ipopt", "", ipopt.Options(n_starts=2)),
+            "ga": Profile("t-ga", "ga", "", ga.Options(population=8, generations=2, progress=False)),
+            "grid": Profile("t-grid", "grid", "", grid.Options(resolution=4, top_k=1, iterations=1))}
+
+
+@pytest.mark.parametrize("backend", ["ipopt", "ga", "grid"], ids=["ipopt", "ga", "grid"])
+def test_every_backend_takes_a_negative_seed(problems, backend):
+    prof = _small_profiles()[backend]
+    a, b = run_profile(problems[1], prof, -5), run_profile(problems[1], prof, -5)
+    assert a.found and a.seed == -5, a.message
+    assert a.design.tobytes() == b.design.tobytes()
+    c = run_profile(problems[1], prof, 2**32 - 5)  # the same seed mod 2^32: the same run
+    assert c.design.tobytes() == a.design.tobytes()
+
+
+# ---- statuses and messages -----------------------------------------------------------------------
+def test_iteration_limit_at_a_feasible_start_is_feasible(problems, profile):
+    """max_iter 0 returns each start as it is: the IK-feasible ones are feasible points, reported
+    as such with IPOPT's raw status, not as 'no feasible point'."""
+    p = problems[1]
+    r = run_profile(p, with_options(profile, ipopt={**profile.options.ipopt, "max_iter": 0}), 0)
+    assert r.status == "feasible" and r.raw_status == "Maximum_Iterations_Exceeded"
+    assert r.message.startswith("stopped: Maximum_Iterations_Exceeded at a feasible point; best feasible start")
+    assert r.max_violation <= FEASIBILITY_TOL
+    designs = ipopt.start_designs(p, profile.options, 0)
+    ev = [p.evaluate(d) for d in designs]
+    ok = [k for k, e in enumerate(ev) if e["ik_violation"][0] == 0 and e["torque_excess"][0] == 0]
+    best = max(ok, key=lambda k: ev[k]["objective"][0])  # maximized: the best IK-feasible start
+    assert r.extra["best_start"] == best and f"best feasible start {best} " in r.message
+    np.testing.assert_allclose(r.design, designs[best], atol=1e-12)
+    assert r.objective_value == pytest.approx(ev[best]["objective"][0], rel=1e-9)
+
+
+def weaken_left_hip_pitch(problem_copy, limit="20"):
+    """Joint 9 (l_hip_pitch) of the copied robot file gets a torque limit of ``limit`` Nm."""
+    robot = problem_copy / "robots" / "humanoid18.yaml"
+    lines = robot.read_text().splitlines(keepends=True)
+    k = [i for i, ln in enumerate(lines) if "name: l_hip_pitch," in ln]
+    assert len(k) == 1 and "torque_max_Nm: 189.8," in lines[k[0]]
+    lines[k[0]] = lines[k[0]].replace("torque_max_Nm: 189.8,", f"torque_max_Nm: {limit},")
+    robot.write_text("".join(lines))
+
+
+def test_unmeetable_torque_limit_is_named_like_the_grid(problem_copy, profile):
+    """Only l_hip_pitch's limit (cut to 20 Nm) is unmeetable: IPOPT's message names that joint and
+    the least |tau| it needs at the IK-feasible starts (recomputed here), as the grid does."""
+    weaken_left_hip_pitch(problem_copy)
+    p = load_problem(problem_copy / "paper-case1.yaml")
+    r = run_profile(p, profile, 0)
+    assert r.status == "infeasible", r.message
+    designs = ipopt.start_designs(p, profile.options, 0)
+    ev = [p.evaluate(d) for d in designs]
+    reach = [e for e in ev if e["ik_violation"][0] == 0]
+    need = min(abs(e["tau_Nm"][8]) for e in reach)
+    assert need > 20
+    assert (f"torque limits not met at any of the {len(reach)} IK-feasible starts: "
+            f"joint 9 l_hip_pitch needs {need:.4g} Nm > 20 Nm") in r.message, r.message
+    assert r.message.index("l_hip_pitch") < r.message.index("least violation")  # before IPOPT's end point
+    assert len(r.extra["unmet_at_starts"]) == 1 and r.extra["unmet_at_starts"][0] in r.message
+    rg = run_profile(p, _small_profiles()["grid"], 0)
+    assert rg.status == "infeasible" and "joint 9 l_hip_pitch needs" in rg.message
+    assert "IK of" not in r.message and "IK of" not in rg.message
+
+
+def test_undeclared_torque_limits_are_not_constraints(problem_copy, profile):
+    """Without torque_limits in the problem's constraints, a limit that would bind (l_hip_pitch cut
+    to 20 Nm: infeasible above) is no constraint: IPOPT leaves its rows out, and IPOPT and the
+    grid agree on the same optimum, one needing more than 20 Nm there."""
+    from posture_opt.backends import grid
+
+    weaken_left_hip_pitch(problem_copy)
+    src = problem_copy / "paper-case1.yaml"
+    src.write_text(src.read_text().replace("constraints: [torque_limits, ik_exists]", "constraints: [ik_exists]"))
+    p = load_problem(src)
+    assert p.constraints == ("ik_exists",)
+    ri = run_profile(p, profile, 0)
+    rg = run_profile(p, dataclasses.replace(load_profile(SOLVERS / "grid.yaml"),
+                                            options=grid.Options(resolution=24, top_k=4)), 0)
+    assert ri.status == "optimal" and rg.status == "optimal", (ri.message, rg.message)
+    assert ri.extra["n_constraints"] == 18  # the kept closure rows only: no torque rows
+    F0 = p.evaluate(p.initial_design)["objective"][0]
+    best = max(ri.objective_value, rg.objective_value)
+    assert 0 <= gap(p, ri.objective_value, best, F0) < 1e-3 and 0 <= gap(p, rg.objective_value, best, F0) < 1e-3
+    for r in (ri, rg):
+        assert r.max_violation <= FEASIBILITY_TOL
+        assert abs(r.tau_Nm[8]) > 20  # the undeclared limit is exceeded at the optimum

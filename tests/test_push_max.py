@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from posture_opt.backends import ga, grid, ipopt
-from posture_opt.backends.base import Profile
+from posture_opt.backends.base import Profile, gap
 from posture_opt.cli import main
 from posture_opt.problem import load_problem
 from posture_opt.statics import (Statics, check_wrenches, fixed_force_imbalance, largest_push, posture_at_design,
@@ -245,9 +245,11 @@ def test_backends_agree_on_push_max(push_problem, backend_results):
         assert res.max_violation <= 1e-8
     best = max(res.objective_value for res in r.values())
     assert best > 179.0  # the plateau value, ~40 % above the initial posture's 128.4 N
-    assert r["ipopt"].objective_value == pytest.approx(best, rel=1e-3)
-    assert r["grid"].objective_value == pytest.approx(best, rel=1e-3)
-    assert r["ga"].objective_value == pytest.approx(best, rel=1e-2)
+    # the share of the possible improvement each misses (issue 3's measure), F_initial at the initial design
+    F0 = push_problem.evaluate(push_problem.initial_design)["objective"][0]
+    assert F0 == pytest.approx(PUSH_INITIAL_N, abs=1e-4)
+    for name, tol in (("ipopt", 1e-3), ("grid", 1e-3), ("ga", 1e-2)):
+        assert 0 <= gap(push_problem, r[name].objective_value, best, F0) < tol, (name, r[name].objective_value, best)
     # every answer's objective is the statics module's largest push at its posture
     for res in r.values():
         ev = push_problem.evaluate(res.design)

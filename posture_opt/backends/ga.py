@@ -42,9 +42,10 @@ over the population that survives it (elites included): gen, evals, n_feasible,
 best_objective and mean_objective (of its feasible individuals, NaN if none), best_fitness and
 mean_fitness, min_violation and mean_violation (V_ik + V_tau). The returned design is the best individual ever evaluated under
 Deb's order (feasible by g, else least V): with elitism it is the final elite. Operators are
-DEAP's, which draw from the global ``random`` module; solve seeds it from ``seed`` and restores
-the caller's state afterwards, so a seed reproduces the run bit for bit. Ctrl-C returns the best
-so far, ``interrupted=True``. Status ``feasible`` or ``infeasible`` (never ``optimal``).
+DEAP's, which draw from the global ``random`` module; solve seeds it from ``seed`` (any int,
+taken mod 2^32: seeds.py) and restores the caller's state afterwards, so a seed reproduces the
+run bit for bit. Ctrl-C returns the best so far, ``interrupted=True``. Status ``feasible`` or
+``infeasible`` (never ``optimal``).
 """
 
 from __future__ import annotations
@@ -59,9 +60,10 @@ from deap import base, tools
 from pydantic import ConfigDict, Field, model_validator
 
 from ..config.validate import Strict
-from ..problem import IK_TOL_M
 from . import ga_ops as ops
 from .base import make_result, sense_sign
+from .seeds import seed_state
+from .unmet import UnmetTally
 
 name = "ga"
 
@@ -123,9 +125,9 @@ def available() -> bool:
 
 @contextmanager
 def _seeded_global_random(seed: int):
-    """DEAP's operators use the global ``random``: seed it for the run, then give it back."""
+    """DEAP's operators use the global ``random``: seed it (seeds.py: seed mod 2^32) for the run, then give it back."""
     saved = random.getstate()
-    random.seed(seed)
+    random.seed(seed_state(seed))
     try:
         yield random
     finally:
@@ -169,9 +171,7 @@ class _Run:
         self.fit_cls = ops.FitnessScalar if options.fitness == "penalty" else ops.FitnessLex
         self.evaluations = 0
         self.best = None  # (key, design)
-        self.limb_met = np.zeros(len(problem.contacts), bool)
-        self.ik_met = self.torque_met = False
-        self.least = {"reach_margin": -np.inf, "torque_excess": np.inf}
+        self.tally = UnmetTally(problem)  # which constraints no individual met (unmet.py, shared with grid, IPOPT)
         self.logbook = tools.Logbook()
         self.logbook.header = ["gen", "evals", "n_feasible", "best_objective", "mean_objective",
                                "best_fitness", "mean_fitness", "min_violation", "mean_violation"]
@@ -190,29 +190,17 @@ class _Run:
         key = ops.deb_key(float(fa["g"][k]), float(viol[k]))
         if self.best is None or key > self.best[0]:
             self.best = (key, D[k].copy())
-        self.limb_met |= ops.limb_ok(out, IK_TOL_M).any(axis=0)
-        self.ik_met |= bool(fa["ik_ok"].any())
-        self.torque_met |= bool(fa["feasible"].any())
-        self.least["reach_margin"] = max(self.least["reach_margin"], float(out["reach_margin"].min(axis=1).max()))
-        if fa["ik_ok"].any():
-            self.least["torque_excess"] = min(self.least["torque_excess"], float(fa["v_tau"][fa["ik_ok"]].min()))
+        self.tally.add(out)
 
     def record(self, pop, gen: int, evals: int):
         self.logbook.record(**ops.generation_record(gen, evals, pop, self.sign))
 
     def unmet_message(self) -> str:
         """Which constraints no evaluated individual met."""
-        names = [c.name for c in self.problem.contacts]
-        if not self.limb_met.all():
-            never = [n for n, ok in zip(names, self.limb_met) if not ok]
-            return (f"IK: no individual reaches {', '.join(never)} (best worst-limb reach margin "
-                    f"{self.least['reach_margin']:.4g})")
-        if not self.ik_met:
-            return "IK: no individual reaches all contacts at once"
-        if not self.torque_met:
-            return (f"torque limits: no individual the IK reaches is within them (least summed ratio excess "
-                    f"{self.least['torque_excess']:.4g})")
-        return ""
+        parts = self.tally.parts("individuals")
+        if not parts and self.tally.reachable == 0:
+            parts = ["IK: no individual reaches all contacts at once"]
+        return "; ".join(parts)
 
 
 def _elitism(options, parents, kids):

@@ -135,12 +135,6 @@ def deb_key(g: float, violation: float) -> tuple:
     return (1, g) if violation <= 0 else (0, -violation)
 
 
-def limb_ok(out: dict, ik_tol_m: float) -> np.ndarray:
-    """(N, n_contacts) bool: the planar IK reaches that contact within its joint limits."""
-    return ((out["reach_margin"] >= 0) & (np.abs(out["lateral_error_m"]) <= ik_tol_m)
-            & (out["limit_excess_rad"] <= 0))
-
-
 # ---- statistics ----------------------------------------------------------------------------------
 def _nan_stat(fn, a):
     a = a[np.isfinite(a)]

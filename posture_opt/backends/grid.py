@@ -33,7 +33,8 @@ The near-optimal set (a non-unique optimum) is described by the points within a 
 ``near_optimal_gap`` of the possible improvement, F_best - F_initial: coarse cells and polished
 branches, with their count and their extent in each variable (file units).
 When no cell is feasible the status is ``infeasible`` and the message names the constraints
-that no cell meets (a limb's IK everywhere, a joint's torque limit in every reachable cell).
+that no cell meets (unmet.py: a limb's IK in every cell, a joint's torque limit in every
+IK-feasible cell, with the least |tau| there).
 """
 
 from __future__ import annotations
@@ -41,19 +42,19 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from ..config.validate import Strict
-from ..errors import InputError
-from ..problem import IK_TOL_M
 from .base import Profile, make_result, sense_sign
+from .registry import profile_error
+from .unmet import UnmetTally
 
 
 name = "grid"
 
 
 class Options(Strict):
-    resolution: int | list[int] = Field(100)  # points per design variable (bounds included)
+    resolution: int | list[int] = Field(100)  # points per design variable (bounds included), or one per variable
     chunk_size: int = Field(50_000, ge=1)  # designs per evaluate_batch call
     top_k: int = Field(8, ge=1)  # polished branches
     separation: int = Field(3, ge=0)  # min Chebyshev distance between polished cells [cells]
@@ -67,32 +68,43 @@ class Options(Strict):
     near_optimal_gap: float = Field(1e-3, ge=0)  # share of F_best - F_initial defining "near optimal"
     max_design_variables: int = Field(3, ge=1)  # refuse larger boxes unless raised
 
+    @field_validator("resolution")
+    @classmethod
+    def _at_least_two(cls, v):
+        # the length of a list is checked at solve time, against the problem's design variables
+        values = v if isinstance(v, list) else [v]
+        if not values or any(r < 2 for r in values):
+            raise ValueError(f"an integer >= 2 (both bounds), or a non-empty list of them, one per design "
+                             f"variable (found {v})")
+        return v
+
 
 def available() -> bool:
     return True
 
 
-def _resolution(problem, opts: Options, pfile: str) -> np.ndarray:
+def _resolution(problem, profile: Profile) -> np.ndarray:
+    opts = profile.options
     res = opts.resolution if isinstance(opts.resolution, list) else [opts.resolution] * problem.n_design
     if len(res) != problem.n_design or any(r < 2 for r in res):
-        raise InputError(pfile, "options.resolution", f"an integer >= 2 or a list of {problem.n_design} of them",
-                         str(opts.resolution))
+        raise profile_error(profile, ("options", "resolution"),
+                            f"an integer >= 2 or a list of {problem.n_design} of them, one per design variable "
+                            f"({', '.join(v.name for v in problem.design)})", str(opts.resolution))
     return np.array(res, int)
 
 
-def _evaluate(problem, D: np.ndarray, chunk: int) -> dict:
-    """Objective, feasibility and violation detail for designs D (N, n_design), in chunks."""
-    out = {k: [] for k in ("F", "feasible", "violation", "ik_fail", "torque_over")}
-    tau_max = problem.torque_max_Nm
+def _evaluate(problem, D: np.ndarray, chunk: int, tally: UnmetTally | None = None) -> dict:
+    """Objective, feasibility and violation for designs D (N, n_design), in chunks; each chunk
+    is also counted into ``tally`` when given."""
+    out = {k: [] for k in ("F", "feasible", "violation")}
     for i in range(0, D.shape[0], chunk):
         ev = problem.evaluate_batch(D[i:i + chunk])
         ikv, tex = ev["ik_violation"][:, 0], ev["torque_excess"][:, 0]
         out["F"].append(ev["objective"][:, 0])
         out["feasible"].append((ikv == 0) & (tex == 0))
         out["violation"].append(ikv + tex)
-        out["ik_fail"].append((ev["reach_margin"] < 0) | (np.abs(ev["lateral_error_m"]) > IK_TOL_M)
-                              | (ev["limit_excess_rad"] > 0))
-        out["torque_over"].append(np.abs(ev["tau_Nm"]) > tau_max)
+        if tally is not None:
+            tally.add(ev)
     return {k: np.concatenate(v) for k, v in out.items()}
 
 
@@ -107,20 +119,12 @@ def _coarse(problem, axes, chunk: int) -> dict:
     F = np.empty(N)
     feas = np.zeros(N, bool)
     viol = np.empty(N)
-    n_contacts = len(problem.robot.contacts)
-    ik_ok_count = np.zeros(n_contacts, int)  # cells where the limb's IK works
-    torque_ok_count = np.zeros(problem.robot.n_joints, int)  # cells, all limbs reachable, torque within limit
-    reachable = 0
+    tally = UnmetTally(problem)
     for i in range(0, N, chunk):
         idx = np.arange(i, min(N, i + chunk))
-        r = _evaluate(problem, _cells(axes, idx), chunk)
+        r = _evaluate(problem, _cells(axes, idx), chunk, tally)
         F[idx], feas[idx], viol[idx] = r["F"], r["feasible"], r["violation"]
-        ik_ok_count += (~r["ik_fail"]).sum(axis=0)
-        reach = ~r["ik_fail"].any(axis=1)
-        reachable += int(reach.sum())
-        torque_ok_count += (~r["torque_over"][reach]).sum(axis=0)
-    return {"F": F, "feasible": feas, "violation": viol, "ik_ok": ik_ok_count, "torque_ok": torque_ok_count,
-            "reachable": reachable, "N": N}
+    return {"F": F, "feasible": feas, "violation": viol, "tally": tally, "reachable": tally.reachable, "N": N}
 
 
 def _pick_centers(g: np.ndarray, shape, k: int, sep: int) -> list[int]:
@@ -226,14 +230,13 @@ def _boundary_points(problem, D, feas, g, opts: Options, sign: float):
 def solve(problem, profile: Profile, seed: int | None):
     t0 = time.perf_counter()
     opts: Options = profile.options
-    pfile = str(profile.path) if profile.path else profile.name
     if problem.n_design > opts.max_design_variables:
-        raise InputError(pfile, "options.max_design_variables",
-                         f">= {problem.n_design} to grid {problem.n_design} design variables "
-                         f"({', '.join(v.name for v in problem.design)}); the grid certifies up to "
-                         f"{opts.max_design_variables}", str(opts.max_design_variables))
+        raise profile_error(profile, ("options", "max_design_variables"),
+                            f">= {problem.n_design} to grid {problem.n_design} design variables "
+                            f"({', '.join(v.name for v in problem.design)}); the grid certifies up to "
+                            f"{opts.max_design_variables}", str(opts.max_design_variables))
     sign = sense_sign(problem)
-    res = _resolution(problem, opts, pfile)
+    res = _resolution(problem, profile)
     axes = [np.linspace(v.lower, v.upper, n) for v, n in zip(problem.design, res)]
     h0 = (problem.upper - problem.lower) / (res - 1)
     co = _coarse(problem, axes, opts.chunk_size)
@@ -281,17 +284,9 @@ def solve(problem, profile: Profile, seed: int | None):
 
 
 def _infeasible_message(problem, co) -> str:
-    """Name the constraints no cell meets."""
+    """Name the constraints no cell meets (unmet.py, shared with IPOPT's starts)."""
     N = co["N"]
-    parts = []
-    for k, c in enumerate(problem.robot.contacts):
-        if co["ik_ok"][k] == 0:
-            parts.append(f"IK of {c.name} ({c.limb}) fails in every cell")
-    if co["reachable"] > 0:
-        for j in problem.robot.joints:
-            if co["torque_ok"][j.index] == 0:
-                parts.append(f"torque limit of joint {j.number} {j.name} ({j.torque_max_Nm:g} Nm) exceeded "
-                             f"in every reachable cell")
+    parts = co["tally"].parts("cells")
     if not parts:
         parts.append("each constraint is met somewhere, never all at once "
                      f"({co['reachable']} of {N} cells reachable)")

@@ -7,7 +7,8 @@ smooth objective (sign = +1 to maximize, -1 to minimize):
 
     minimize    -g(tau(pose(d), q), s)
     subject to  r_kept(pose(d), q) = 0                      kinematic closure (problem's ``closure``)
-                -tau_max <= tau(pose(d), q) <= tau_max      torque limits (problem's ``torques``)
+                -tau_max <= tau(pose(d), q) <= tau_max      torque limits (problem's ``torques``), only
+                                                            where the problem's constraints declare them
                 rows(tau, s) >= 0                           epigraph rows of the reformulation
                 lower <= d <= upper,  q_lo <= q <= q_hi     design bounds, joint position limits
 
@@ -22,13 +23,19 @@ this for both NLPs (this one and ipopt_push.py's), :func:`joint_bounds` gives bo
 
 The NLP is built once per solve as ``{x, f, g}``, bounds given at call time, and the one
 compiled solver is reused for every start: the problem's initial design, then n_starts - 1
-designs drawn uniformly in the box (numpy Generator seeded by ``seed``), then the profile's
-``starts``. Each start's q is the analytic IK there when it exists, else the IK at the initial
-design; s starts at its exact value. IPOPT's return status maps to ours: Solve_Succeeded ->
+designs drawn uniformly in the box (numpy Generator seeded by ``seed`` mod 2^32: seeds.py, any
+int), then the profile's ``starts``. The profile's ``ipopt`` options are tried by IPOPT itself
+first (ipopt_check.py, at load and again at solve): one it refuses is an InputError. Each
+start's q is the analytic IK there when it exists, else the IK at the initial design; s starts
+at its exact value. IPOPT's return status maps to ours: Solve_Succeeded ->
 optimal, Solved_To_Acceptable_Level -> ``acceptable_status`` (feasible by default),
 Infeasible_Problem_Detected -> infeasible, anything else (or an exception) -> failed. A failing
 start is recorded in ``extra['starts']`` and the others go on; the result is the best start
-whose recomputed answer (make_result, from (d, q)) is feasible.
+whose recomputed answer (make_result, from (d, q)) is feasible. When no start converged, the
+best start that stopped at a feasible point anyway (Maximum_Iterations_Exceeded, ...) gives a
+``feasible`` result saying so. When no start ends feasible, the message names the constraints
+the IK-feasible starts miss (unmet.py, shared with the grid: e.g. a joint whose torque limit
+no start meets) before the rows IPOPT's least violating end point misses.
 """
 
 from __future__ import annotations
@@ -41,14 +48,18 @@ from typing import Any, Literal
 
 import casadi as ca
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from ..config.validate import Strict
 from ..config.yamlio import load_yaml
 from ..errors import InputError
 from .base import FEASIBILITY_TOL, Profile, make_result, sense_sign, violation_at
+from .ipopt_check import refused_options
 from .ipopt_push import build_push_nlp
+from .registry import profile_error
+from .seeds import seed_state
 from .smooth import SmoothOps
+from .unmet import UnmetTally
 
 name = "ipopt"
 
@@ -60,13 +71,40 @@ CONSTANT_ROW_TOL = 1e-9  # a dropped closure row's constant value tolerated [m, 
 
 class Options(Strict):
     n_starts: int = Field(5, ge=1)  # the initial design + (n_starts - 1) seeded ones
-    seed: int = 0  # used when solve() gets seed=None
+    seed: int = 0  # used when solve() gets seed=None; any int (taken mod 2^32)
     abs_smoothing_eps: float = Field(1e-6, gt=0)  # eps of |x| ~ sqrt(x^2 + eps^2) [units of x: Nm]
     softmin_temperature: float = Field(1e-3, gt=0)  # only for a min the epigraph cannot take
     print_level: int = Field(0, ge=0, le=12)  # IPOPT's print_level; 0 silences it
     acceptable_status: Literal["optimal", "feasible", "failed"] = "feasible"
     starts: list[list[float]] = Field(default_factory=list)  # extra starts, designs in file units (m, deg)
     ipopt: dict[str, Any] = Field(default_factory=dict)  # passed through as ipopt.<key>
+
+    @field_validator("starts")
+    @classmethod
+    def _one_length(cls, v):
+        # their length against the problem's design variables is checked at solve time (start_designs)
+        if v and (not v[0] or any(len(s) != len(v[0]) for s in v)):
+            raise ValueError(f"designs of one length, one value per design variable (found {v})")
+        return v
+
+
+OPTION_EXPECTED = "an option IPOPT knows, with a value it accepts"
+
+
+def _refused(options: Options) -> tuple[tuple, str] | None:
+    """(key path, IPOPT's reason) of the first ``ipopt`` option IPOPT refuses, or None."""
+    bad = refused_options(options.ipopt, lambda d: ipopt_options(options.model_copy(update={"ipopt": d})))
+    if not bad:
+        return None
+    key, why = bad[0]
+    return ("options", "ipopt") + ((key,) if key else ()), why
+
+
+def check_options(options: Options, doc) -> None:
+    """load_profile's hook (so also ``posture-opt validate``): IPOPT's own check of ``ipopt``."""
+    bad = _refused(options)
+    if bad:
+        raise doc.error(bad[0], OPTION_EXPECTED, bad[1])
 
 
 def available() -> bool:
@@ -137,6 +175,15 @@ def joint_bounds(problem) -> tuple[np.ndarray, np.ndarray]:
             np.array([j.limits_rad[1] if j.limits_rad else np.inf for j in joints]))
 
 
+def torque_rows(problem, tau) -> tuple:
+    """The torque-limit rows -tau_max <= tau <= tau_max: (rows, lower, upper, names), or no
+    rows at all where the problem's ``constraints`` do not declare ``torque_limits``."""
+    if "torque_limits" not in problem.constraints:
+        return ca.SX(0, 1), np.zeros(0), np.zeros(0), []
+    tmax = problem.torque_max_Nm
+    return tau, -tmax, tmax, [f"tau {j.name}" for j in problem.robot.joints]
+
+
 def build_nlp(problem, options: Options, profile_file: str = "profile"):
     """The NLP for one problem. Returns PostureNLP, or a message (str) when dropped closure rows are off."""
     t0 = time.perf_counter()
@@ -158,12 +205,12 @@ def build_nlp(problem, options: Options, profile_file: str = "profile"):
     ref = ops.finish(F, sense_sign(problem))
     s = ref.variables
     x = ca.vertcat(dq, s)
-    g = ca.vertcat(closure, tau, ref.rows)
+    tau_rows, tau_lb, tau_ub, tau_names = torque_rows(problem, tau)
+    g = ca.vertcat(closure, tau_rows, ref.rows)
     n_kept, n_rows = closure.shape[0], ref.rows.shape[0]
-    lbg = np.concatenate([np.zeros(n_kept), -problem.torque_max_Nm, np.zeros(n_rows)])
-    ubg = np.concatenate([np.zeros(n_kept), problem.torque_max_Nm, np.full(n_rows, np.inf)])
-    row_names = tuple(closure_names + [f"tau {j.name}" for j in problem.robot.joints]
-                      + [f"epigraph {k}" for k in range(n_rows)])
+    lbg = np.concatenate([np.zeros(n_kept), tau_lb, np.zeros(n_rows)])
+    ubg = np.concatenate([np.zeros(n_kept), tau_ub, np.full(n_rows, np.inf)])
+    row_names = tuple(closure_names + tau_names + [f"epigraph {k}" for k in range(n_rows)])
 
     q_lo, q_hi = joint_bounds(problem)
     lbx = np.concatenate([problem.lower, q_lo, np.full(s.shape[0], -np.inf)])
@@ -191,16 +238,23 @@ def _option_error(profile_file: str, text: str) -> InputError:
     return InputError(profile_file, ".".join(key), "an option IPOPT knows, of the right type", last, line)
 
 
-def start_designs(problem, options: Options, seed: int) -> list[np.ndarray]:
-    """The initial design, (n_starts - 1) uniform draws in the box, then the profile's starts (SI)."""
-    rng = np.random.default_rng(seed)
+def start_designs(problem, options: Options, seed: int, profile: Profile | None = None) -> list[np.ndarray]:
+    """The initial design, (n_starts - 1) uniform draws in the box, then the profile's starts (SI).
+
+    The draws come from numpy's default_rng(seed mod 2^32) (seeds.py), so any int seeds them.
+    A profile start of the wrong length is an InputError naming options.starts[i] (file and
+    line from ``profile`` when given)."""
+    rng = np.random.default_rng(seed_state(seed))
     lo, hi = problem.lower, problem.upper
     starts = [problem.initial_design]
     starts += [lo + rng.random(problem.n_design) * (hi - lo) for _ in range(options.n_starts - 1)]
-    for s in options.starts:
+    for i, s in enumerate(options.starts):
         if len(s) != problem.n_design:
-            raise InputError("profile", "options.starts", f"designs of {problem.n_design} values "
-                             f"({', '.join(v.name for v in problem.design)})", str(s))
+            expected = (f"designs of {problem.n_design} values, in file units "
+                        f"({', '.join(f'{v.name} [{v.unit}]' for v in problem.design)})")
+            if profile is None:
+                raise InputError("profile", f"options.starts[{i}]", expected, str(s))
+            raise profile_error(profile, ("options", "starts", i), expected, str(s))
         starts.append(np.array([math.radians(x) if v.unit == "deg" else x for v, x in zip(problem.design, s)]))
     return starts
 
@@ -221,6 +275,10 @@ def solve(problem, profile: Profile, seed: int | None):
     opts: Options = profile.options
     seed = opts.seed if seed is None else int(seed)
     pfile = str(profile.path) if profile.path else profile.name
+    bad = _refused(opts)  # a profile built in code, or edited since load_profile checked it
+    if bad:
+        raise profile_error(profile, bad[0], OPTION_EXPECTED, bad[1])
+    designs = start_designs(problem, opts, seed, profile)  # a bad start is an InputError before any work
     statics = problem.objective is not None and getattr(problem.objective.kind, "statics", False)
     if problem.objective is None or (getattr(problem.objective.kind, "expr", None) is None and not statics):
         what = "no objective" if problem.objective is None else f"objective '{problem.objective.name}'"
@@ -238,7 +296,7 @@ def solve(problem, profile: Profile, seed: int | None):
     q_init = np.clip(q_init, nlp.lbx[nlp.n_design:nlp.n_design + nlp.n_q], nlp.ubx[nlp.n_design:nlp.n_design + nlp.n_q])
     records, finals = [], []
     evaluations = 0
-    for k, d0 in enumerate(start_designs(problem, opts, seed)):
+    for k, d0 in enumerate(designs):
         rec = {"start": k, "x0": _design_file_units(problem, d0)}
         t0 = time.perf_counter()
         try:
@@ -281,18 +339,39 @@ def solve(problem, profile: Profile, seed: int | None):
         msg = f"best of {len(ok)}/{len(records)} converged starts (start {k})"
         return make_result(problem, profile, design=d, q=q, status=status, raw_status=records[k]["raw_status"],
                            message=msg, wall_time_s=wall(), evaluations=evaluations, seed=seed, extra=extra)
+    stopped = [f for f in finals if f[3]["max_violation"] <= FEASIBILITY_TOL]
+    if stopped:  # no start converged, but some stopped (iteration limit, ...) at a feasible point
+        best = max(stopped, key=lambda f: sign * f[3]["objective"])
+        k, _, (d, q), v, _ = best
+        extra["best_start"] = k
+        extra["near_best_starts"] = _near_best(problem, stopped, best, sign)
+        raw = records[k]["raw_status"]
+        msg = (f"stopped: {raw} at a feasible point; best feasible start {k} "
+               f"({len(stopped)}/{len(records)} starts ended feasible, none converged)")
+        return make_result(problem, profile, design=d, q=q, status="feasible", raw_status=raw, message=msg,
+                           wall_time_s=wall(), evaluations=evaluations, seed=seed, extra=extra)
     raws = [r["raw_status"] for r in records]
     status = "infeasible" if any(r["status"] == "infeasible" for r in records) else "failed"
+    unmet = _unmet_at_starts(problem, designs)
+    extra["unmet_at_starts"] = unmet
     if finals:
         k, _, (d, q), v, xf = min(finals, key=lambda f: f[3]["max_violation"])
         why = _violated(nlp, xf)
-        msg = (f"no start reached a feasible point ({', '.join(sorted(set(raws)))}); least violation at start {k}: "
+        msg = (f"no start reached a feasible point ({', '.join(sorted(set(raws)))}); "
+               + "".join(p + "; " for p in unmet) + f"least violation at start {k}: "
                + ("constraints not met: " + "; ".join(why) if why else f"recomputed violation {v['max_violation']:.3g}"))
         return make_result(problem, profile, design=d, q=q, status=status, raw_status=records[k]["raw_status"],
                            message=msg, wall_time_s=wall(), evaluations=evaluations, seed=seed, extra=extra)
     return make_result(problem, profile, design=None, status="failed", raw_status=raws[0],
-                       message="no start returned an iterate: " + "; ".join(sorted(set(raws))),
+                       message="no start returned an iterate: " + "; ".join(sorted(set(raws)) + unmet),
                        wall_time_s=wall(), evaluations=evaluations, seed=seed, extra=extra)
+
+
+def _unmet_at_starts(problem, designs) -> list[str]:
+    """The IK and torque-limit constraints no start design meets (unmet.py), one phrase each."""
+    tally = UnmetTally(problem)
+    tally.add(problem.evaluate_batch(np.array(designs)))
+    return tally.parts("starts")
 
 
 def _design_file_units(problem, design) -> dict:

@@ -7,7 +7,8 @@ pose(d) the body pose, T_c = problem.f('fk')(pose, q), p_cog = pose[:3]:
     maximize    P(pose, q, w) = -d_push . sum_palms R_c f_c            the push [N]
     subject to  r_kept(pose(d), q) = 0                                  kinematic closure (as ipopt.py)
                 balance(pose, q, w) = 0                                 forces and moments about the COG
-                -tau_max <= torque_map(pose, q, W(w)) <= tau_max        the one torque mapping
+                -tau_max <= torque_map(pose, q, W(w)) <= tau_max        the one torque mapping (where
+                                                                        torque_limits are declared)
                 cone / unilateral / CoP / torsion rows (w) >= 0         statics rows (rows.py)
                 lower <= d <= upper, joint position limits
 
@@ -83,14 +84,13 @@ def build_push_nlp(problem, options, profile_file: str = "profile"):
     T = list(T) if isinstance(T, (tuple, list)) else [T]
     rows = statics_rows(spec, T, pose[:3], w, po.weight_N)
     tau = problem.f("torque_map")(pose, q, rows.W_world)
+    tau_rows, tau_lb, tau_ub, tau_names = base.torque_rows(problem, tau)
     n_eq, n_in = rows.equalities.shape[0], rows.inequalities.shape[0]
-    g = ca.vertcat(closure, rows.equalities, tau, rows.inequalities)
-    tmax = problem.torque_max_Nm
+    g = ca.vertcat(closure, rows.equalities, tau_rows, rows.inequalities)
     n_kept = closure.shape[0]
-    lbg = np.concatenate([np.zeros(n_kept + n_eq), -tmax, np.zeros(n_in)])
-    ubg = np.concatenate([np.zeros(n_kept + n_eq), tmax, np.full(n_in, np.inf)])
-    row_names = tuple(closure_names + list(rows.eq_names)
-                      + [f"tau {j.name}" for j in problem.robot.joints] + list(rows.ineq_names))
+    lbg = np.concatenate([np.zeros(n_kept + n_eq), tau_lb, np.zeros(n_in)])
+    ubg = np.concatenate([np.zeros(n_kept + n_eq), tau_ub, np.full(n_in, np.inf)])
+    row_names = tuple(closure_names + list(rows.eq_names) + tau_names + list(rows.ineq_names))
     q_lo, q_hi = base.joint_bounds(problem)
     lbx = np.concatenate([problem.lower, q_lo, np.full(w.shape[0], -np.inf)])
     ubx = np.concatenate([problem.upper, q_hi, np.full(w.shape[0], np.inf)])

@@ -1,4 +1,11 @@
-"""Backends found by the profile's ``backend`` key; profiles loaded and validated here."""
+"""Backends found by the profile's ``backend`` key; profiles loaded and validated here.
+
+A backend module may also provide ``check_options(options, doc)``: checks its Options model
+cannot make alone (IPOPT: its ``ipopt`` options against IPOPT itself), run by
+:func:`load_profile` (and so by ``posture-opt validate``), raising an InputError naming the key.
+Checks that need the problem (a list with one entry per design variable) are made at solve
+time, by :func:`profile_error`, with the same file, key and line.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +13,8 @@ import importlib
 
 from ..config.solver_file import SolverFile
 from ..config.validate import validate
-from ..config.yamlio import load_yaml
+from ..config.yamlio import format_key, load_yaml
+from ..errors import InputError
 from .base import Profile
 
 BACKENDS = {"ga": "posture_opt.backends.ga", "ipopt": "posture_opt.backends.ipopt",
@@ -25,4 +33,19 @@ def load_profile(path) -> Profile:
         raise doc.error(("backend",), f"one of {sorted(BACKENDS)}", f"'{spec.backend}'")
     backend = get_backend(spec.backend)
     options = validate(backend.Options, doc, spec.options, ("options",))
+    check = getattr(backend, "check_options", None)
+    if check is not None:
+        check(options, doc)
     return Profile(spec.name, spec.backend, spec.description, options, doc.path)
+
+
+def profile_error(profile: Profile, key_path: tuple, expected: str, found: str) -> InputError:
+    """An InputError about a profile key, found at solve time: the profile's file and the key's
+    line when the profile came from a file, else the profile's name and no line."""
+    if profile.path is None:
+        return InputError(profile.name, format_key(key_path), expected, found)
+    try:
+        doc = load_yaml(profile.path)
+    except (InputError, OSError):  # the file changed or went away since: no line number
+        return InputError(str(profile.path), format_key(key_path), expected, found)
+    return doc.error(tuple(key_path), expected, found)

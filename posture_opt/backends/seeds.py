@@ -1,0 +1,18 @@
+"""One seed rule for every backend: any Python int, taken modulo 2^32.
+
+A seed s (negative, zero, positive, any size) seeds a backend's generators with
+``seed_state(s) = s mod 2^32`` in [0, 2^32) (Python's ``%``: -1 -> 4294967295). So seeds
+0 .. 2^32 - 1 are used as given, a negative seed is as valid as a positive one, and s and
+s + 2^32 give the same run (the seeds are 32-bit). numpy's ``default_rng`` refuses negative
+ints and Python's ``random.seed`` takes |s| (so there -1 and 1 would coincide): both get
+``seed_state(s)`` instead. A Result keeps the seed as given.
+"""
+
+from __future__ import annotations
+
+SEED_MODULUS = 2**32
+
+
+def seed_state(seed: int) -> int:
+    """The non-negative 32-bit seed the generators get: seed mod 2^32."""
+    return int(seed) % SEED_MODULUS
