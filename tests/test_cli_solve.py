@@ -93,3 +93,17 @@ def test_bad_profile(capsys, tmp_path, small_ga, edit, fragment):
 def test_problem_without_objective_is_bad_input(capsys, small_ga):
     code, _, err = run(capsys, "solve", PROBLEMS / "paper-initial.yaml", "--solver", small_ga)
     assert code == 2 and "objective" in err
+
+
+def test_unreachable_final_posture_reports_no_numbers(capsys, tmp_path, small_ga):
+    """An infeasible answer whose limbs miss their contacts carries no torques or metrics."""
+    src = (PROBLEMS / "paper-case1.yaml").read_text()
+    path = tmp_path / "high.yaml"
+    path.write_text(src.replace("Pz: {lower: 0.6,  upper: 0.8,  unit: m,   initial: 0.75}",
+                                "Pz: {lower: 1.5,  upper: 1.7,  unit: m,   initial: 1.6}")
+                    .replace("robot: robots/humanoid18.yaml", f"robot: {PROBLEMS / 'robots' / 'humanoid18.yaml'}"))
+    code, out, _ = run(capsys, "solve", path, "--solver", small_ga, "--json")
+    data = json.loads(out)
+    assert code == 3 and data["status"] == "infeasible"
+    assert data["metrics"] is None and data["objective"]["value"] is None
+    assert all(j["torque_Nm"] is None for j in data["joints"]) and data["max_violation"] > 0.1

@@ -20,6 +20,9 @@ from ..summary import design_dict, joints_list, metrics_dict, objective_dict, po
 
 STATUSES = ("optimal", "feasible", "infeasible", "failed")
 FEASIBILITY_TOL = 1e-8  # closure residual [m, rad] and torque-limit excess [Nm] tolerated
+# above this closure residual a posture does not touch its contacts (the IK failed, or IPOPT
+# stopped far from closure): its Result carries no torques, metrics or objective, only violation
+CLOSURE_REPORT_TOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -124,6 +127,9 @@ def violation_at(problem, design, q=None) -> dict:
                         if "torque_limits" in problem.constraints else 0.0)
     bound = float(np.max(np.maximum(0.0, np.maximum(problem.lower - design, design - problem.upper))))
     worst = max(bound, closure, torque_excess_Nm, ik_viol)
+    if closure > CLOSURE_REPORT_TOL:  # the limbs miss their contacts: torques there mean nothing
+        return {"q": np.asarray(q, float), "tau_Nm": None, "metrics": None, "objective": None,
+                "closure_residual": closure, "max_violation": worst}
     return {"q": np.asarray(q, float), "tau_Nm": tau, "metrics": ev["metrics"],
             "objective": float(ev["objective"][0]), "closure_residual": closure, "max_violation": worst}
 
