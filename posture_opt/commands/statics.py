@@ -52,8 +52,8 @@ def register(sub) -> None:
                    "statics.friction_cone, else pyramid)")
     p.add_argument("--objective", choices=["max_ratio", "sum_squares"], default="max_ratio",
                    help="distribution objective: least max torque ratio, or least sum of squared ratios")
-    p.add_argument("--mu-sole", type=float, help="friction coefficient of the soles (default: file, else 0.6)")
-    p.add_argument("--mu-palm", type=float, help="friction coefficient of the palms (default: file, else 0.5)")
+    p.add_argument("--mu-sole", type=float, help="friction coefficient of the soles (default: the problem file's)")
+    p.add_argument("--mu-palm", type=float, help="friction coefficient of the palms (default: the problem file's)")
     p.add_argument("--foot", help="sole support rectangle LENGTH,WIDTH [m] (default: the robot file's)")
     p.add_argument("--torsion", action=argparse.BooleanOptionalAction, default=None,
                    help="bound the soles' torsion moment |m_z| (default: statics.torsion, else bounded)")

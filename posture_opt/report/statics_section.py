@@ -256,8 +256,8 @@ class StaticsSection:
 
 
 def _intro(st: dict, fp_note: str) -> str:
-    mus = "friction pyramids (mu from the problem file, else 0.6 soles, 0.5 palms)" if st.get("cone") == "pyramid" \
-        else "second-order friction cones"
+    mus = ("friction pyramids" if st.get("cone") == "pyramid" else "second-order friction cones") + \
+        " (mu from the problem file)"
     return ("The paper fixes the contact forces; here, at each posture, the contact wrenches are also solved from "
             f"whole-body statics (cvxpy, posture_opt/statics): the weight {st.get('weight_N', 0):g} N at the COG "
             f"({st.get('weight_source', '')}), {mus}, unilateral normal forces, each sole's centre of pressure inside "
