@@ -24,6 +24,9 @@ maximize, -1 to minimize):
    exact, because for r decreasing in a_j, r(|x_j|) = min(r(x_j), r(-x_j)). Case 3's
    max_q min_i (tau_max_i - |tau_i|) thus becomes: maximize s subject to
    s <= tau_max_i - tau_i and s <= tau_max_i + tau_i, all linear in tau.
+   A placeholder that enters g only affinely with a negative constant coefficient (a minimized
+   sum of |torques| or of torque ratios) and feeds no min gets an exact epigraph of its own: a
+   new variable t with the rows t - x >= 0 and t + x >= 0 in its place.
    Every other placeholder is smoothed: |x| ~ sqrt(x^2 + eps^2), an over-estimate by at most
    eps (units of x: Nm for the torques), smooth everywhere, with curvature 1/eps at x = 0
    (``abs_smoothing_eps``; the Result is recomputed with the exact algebra anyway).
@@ -104,6 +107,19 @@ class SmoothOps:
         if n_split:
             notes.append(f"{n_split} epigraph rows c - |x| split exactly into c - x, c + x")
 
+        # 2b. |x| entering g only affinely and decreasingly (a minimized sum of |torques|), in no
+        # min: an exact epigraph of its own, t >= x, t >= -x (the optimum pushes t down to |x|)
+        in_rows_or_min = {id(a) for a in a_syms for _, v in self._min if ca.depends_on(v, a)}
+        abs_epi = []
+        for a, x in a_all:
+            if id(a) in in_objective and id(a) not in in_rows_or_min and _decreasing_affine(g, a):
+                t = ca.SX.sym(f"abs_epi{len(abs_epi)}")
+                abs_epi.append((a, t, x))
+                rows += [t - x, t + x]
+        if abs_epi:
+            g = ca.substitute(g, ca.vertcat(*[a for a, _, _ in abs_epi]), ca.vertcat(*[t for _, t, _ in abs_epi]))
+            notes.append(f"{len(abs_epi)} |x| minimized in a sum: exact epigraph t >= x, t >= -x")
+
         # 3. soft-min where the epigraph is not valid
         soft_sub = []
         for s, v in soft:
@@ -133,6 +149,8 @@ class SmoothOps:
             raise AssertionError("unresolved abs placeholder")
         if n_smoothed:
             notes.append(f"{n_smoothed} |x| smoothed as sqrt(x^2 + eps^2), eps = {self.abs_eps:g}")
+        variables += [t for _, t, _ in abs_epi]
+        exact_min += [ca.fabs(x) for _, _, x in abs_epi]  # start values of the abs epigraph variables
         return Reformulated(g, ca.vertcat(*variables) if variables else ca.SX(0, 1),
                             ca.vertcat(*exact_min) if exact_min else ca.SX(0, 1),
                             ca.vertcat(*rows) if rows else ca.SX(0, 1), notes)
