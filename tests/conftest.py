@@ -1,6 +1,8 @@
+import math
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -21,3 +23,21 @@ def problem_copy(tmp_path):
     dst = tmp_path / "problems"
     shutil.copytree(PROBLEMS, dst)
     return dst
+
+
+PAPER_CASES = {1: "paper-case1", 2: "paper-case2", 3: "paper-case3"}
+PALM_XZ_M = np.array([0.5164213562, 0.7085786438])  # the palms' target (x, z) in the paper's problems
+
+
+def case3_curve_residual(px_m, pz_m, ry_rad):
+    """Case 3's optimum set: the shoulder (Px + 0.1 sin Ry, Pz + 0.1 cos Ry) 0.5 m behind the
+    palm at its height (both arms straight and horizontal); the residual [m] is zero on it."""
+    return np.array([px_m + 0.1 * math.sin(ry_rad) - (PALM_XZ_M[0] - 0.5), pz_m + 0.1 * math.cos(ry_rad) - PALM_XZ_M[1]])
+
+
+@pytest.fixture(scope="module")
+def paper_problems():
+    """The three paper cases, loaded once per test module, keyed 1, 2, 3."""
+    from posture_opt.problem import load_problem
+
+    return {c: load_problem(PROBLEMS / f"{n}.yaml") for c, n in PAPER_CASES.items()}

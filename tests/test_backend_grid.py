@@ -21,11 +21,11 @@ from posture_opt.errors import InputError
 from posture_opt.problem import load_problem
 from posture_opt.solve import run_profile
 
-from conftest import PROBLEMS, SOLVERS
+from conftest import PALM_XZ_M, PAPER_CASES, SOLVERS, case3_curve_residual
 
-CASES = {1: "paper-case1", 2: "paper-case2", 3: "paper-case3"}
+CASES = PAPER_CASES
 RES = 24
-PALM = np.array([0.5164213562, 0.7085786438])  # palm target (x, z) [m]
+PALM = PALM_XZ_M
 ARM_JOINTS = list(range(12, 18))
 ELBOWS = [13, 16]
 
@@ -34,14 +34,7 @@ def with_options(profile, **update):
     return dataclasses.replace(profile, options=profile.options.model_copy(update=update))
 
 
-def case3_curve_residual(d):
-    px, pz, ry = d["Px"], d["Pz"], math.radians(d["Ry_deg"])
-    return np.array([px + 0.1 * math.sin(ry) - (PALM[0] - 0.5), pz + 0.1 * math.cos(ry) - PALM[1]])
 
-
-@pytest.fixture(scope="module")
-def problems():
-    return {c: load_problem(PROBLEMS / f"{n}.yaml") for c, n in CASES.items()}
 
 
 @pytest.fixture(scope="module")
@@ -50,19 +43,19 @@ def profile():
 
 
 @pytest.fixture(scope="module")
-def results(problems, profile):
-    return {c: run_profile(p, profile, seed=0) for c, p in problems.items()}
+def results(paper_problems, profile):
+    return {c: run_profile(p, profile, seed=0) for c, p in paper_problems.items()}
 
 
 @pytest.fixture(scope="module")
-def ipopt_results(problems):
+def ipopt_results(paper_problems):
     prof = load_profile(SOLVERS / "ipopt.yaml")
-    return {c: run_profile(p, prof, seed=0) for c, p in problems.items()}
+    return {c: run_profile(p, prof, seed=0) for c, p in paper_problems.items()}
 
 
 @pytest.mark.parametrize("case", [1, 2, 3], ids=["case1", "case2", "case3"])
-def test_grid_and_ipopt_agree(problems, results, ipopt_results, case):
-    p, r, ri = problems[case], results[case], ipopt_results[case]
+def test_grid_and_ipopt_agree(paper_problems, results, ipopt_results, case):
+    p, r, ri = paper_problems[case], results[case], ipopt_results[case]
     assert r.status == "optimal" and ri.status == "optimal"
     sign = sense_sign(p)
     F0 = p.evaluate(p.initial_design)["objective"][0]
@@ -81,8 +74,8 @@ def test_grid_and_ipopt_agree(problems, results, ipopt_results, case):
 
 
 @pytest.mark.parametrize("case", [1, 2, 3], ids=["case1", "case2", "case3"])
-def test_grid_extra_describes_the_search(problems, results, case):
-    p, e = problems[case], results[case].extra
+def test_grid_extra_describes_the_search(paper_problems, results, case):
+    p, e = paper_problems[case], results[case].extra
     assert e["resolution"] == [RES] * 3
     assert e["cells_evaluated"] == RES**3
     assert 0 < e["feasible_cells"] <= e["reachable_cells"] <= RES**3
@@ -98,9 +91,9 @@ def test_grid_extra_describes_the_search(problems, results, case):
                                                          - p.evaluate(p.initial_design)["objective"][0]))
 
 
-def test_coarse_grid_matches_one_pose_at_a_time(problems):
+def test_coarse_grid_matches_one_pose_at_a_time(paper_problems):
     """The batched chunks (two here) against the single-pose evaluate, cell by cell."""
-    p = problems[2]
+    p = paper_problems[2]
     axes = [np.linspace(v.lower, v.upper, 4) for v in p.design]
     co = grid._coarse(p, axes, chunk=40)
     cells = grid._cells(axes, np.arange(64))
@@ -120,7 +113,7 @@ def test_case3_optimum_set_is_the_curve(results):
     assert near["max"]["Ry_deg"] <= math.degrees(math.asin((PALM[0] - 0.5) / 0.1)) + 1e-6  # Px >= 0 ends it
     for b in e["polished"]:
         if b["objective"] >= 57.8 - e["near_optimal"]["tolerance"]:
-            np.testing.assert_allclose(case3_curve_residual(b["design"]), 0.0, atol=2e-4)
+            np.testing.assert_allclose(case3_curve_residual(b["design"]["Px"], b["design"]["Pz"], math.radians(b["design"]["Ry_deg"])), 0.0, atol=2e-4)
             assert b["objective"] == pytest.approx(57.8, abs=1e-3)
 
 
@@ -170,15 +163,15 @@ def test_torque_limits_unmeetable_names_the_joints(problem_copy, profile):
         assert f"joint {j.number} {j.name} needs {need:.4g} Nm > {j.torque_max_Nm:g} Nm" in r.message
 
 
-def test_more_design_variables_than_allowed_is_refused(problems, profile):
+def test_more_design_variables_than_allowed_is_refused(paper_problems, profile):
     with pytest.raises(InputError) as exc:
-        grid.solve(problems[1], with_options(profile, max_design_variables=2), 0)
+        grid.solve(paper_problems[1], with_options(profile, max_design_variables=2), 0)
     assert exc.value.key == "options.max_design_variables"
 
 
-def test_bad_resolution_list_is_an_input_error(problems, profile):
+def test_bad_resolution_list_is_an_input_error(paper_problems, profile):
     with pytest.raises(InputError) as exc:
-        grid.solve(problems[1], with_options(profile, resolution=[10, 10]), 0)
+        grid.solve(paper_problems[1], with_options(profile, resolution=[10, 10]), 0)
     assert exc.value.key == "options.resolution"
 
 
@@ -202,19 +195,19 @@ def test_resolution_below_two_is_refused_at_load(tmp_path, resolution):
     assert ">= 2" in exc.value.expected and exc.value.found == resolution
 
 
-def test_resolution_of_wrong_length_is_an_input_error_at_solve(tmp_path, problems):
+def test_resolution_of_wrong_length_is_an_input_error_at_solve(tmp_path, paper_problems):
     """The length depends on the problem: the profile loads, solve refuses it, naming file and line
     (run_profile lets it through as bad input, not a failed result)."""
     path, line = _grid_profile(tmp_path, "[5, 5]")
     prof = load_profile(path)
     with pytest.raises(InputError) as exc:
-        run_profile(problems[1], prof, 0)
+        run_profile(paper_problems[1], prof, 0)
     assert (exc.value.file, exc.value.key, exc.value.line) == (str(path), "options.resolution", line)
     assert "a list of 3" in exc.value.expected and "(Px, Pz, Ry)" in exc.value.expected
 
 
-def test_resolution_per_variable(problems, profile):
-    r = grid.solve(problems[2], with_options(profile, resolution=[6, 5, 4], iterations=2, top_k=2), 0)
+def test_resolution_per_variable(paper_problems, profile):
+    r = grid.solve(paper_problems[2], with_options(profile, resolution=[6, 5, 4], iterations=2, top_k=2), 0)
     assert r.extra["resolution"] == [6, 5, 4] and r.extra["cells_evaluated"] == 120
 
 
@@ -239,10 +232,10 @@ def _fake_batch(p, tau_rows, ik_violation):
             "torque_excess": np.where(np.isnan(tau).any(axis=1, keepdims=True), 1.0, excess)}
 
 
-def test_unmet_tally_names_joints_over_at_every_reachable_design(problems):
+def test_unmet_tally_names_joints_over_at_every_reachable_design(paper_problems):
     """unmet.py (shared by grid, IPOPT, GA): per-joint least |tau| over the IK-feasible designs
     only; rows of NaN torques count as not within the limits but name no joint."""
-    p = problems[1]
+    p = paper_problems[1]
     tmax = p.torque_max_Nm
     ok = 0.5 * tmax
     over3 = ok.copy()

@@ -24,25 +24,17 @@ from posture_opt.model.objectives import EXACT, OBJECTIVES
 from posture_opt.problem import load_problem
 from posture_opt.solve import run_profile
 
-from conftest import PROBLEMS, SOLVERS
+from conftest import PALM_XZ_M, PAPER_CASES, SOLVERS, case3_curve_residual
 
-CASES = {1: "paper-case1", 2: "paper-case2", 3: "paper-case3"}
+CASES = PAPER_CASES
 F_INITIAL = {1: 17.7973, 2: 0.0900448, 3: 46.4863}
 F_STAR = {1: 17.925145, 2: 0.05216174, 3: 57.8}  # grid-certified (1, 2), by hand (3)
-PALM = np.array([0.5164213562, 0.7085786438])  # palm target (x, z) [m]
+PALM = PALM_XZ_M
 ARM_JOINTS = list(range(12, 18))  # 0-based indices of joints 13..18
 ELBOWS = [13, 16]
 
 
-def case3_curve_residual(design):
-    """Shoulder (Px + 0.1 sin Ry, Pz + 0.1 cos Ry) minus its place 0.5 m behind the palm [m]."""
-    px, pz, ry = design
-    return np.array([px + 0.1 * math.sin(ry) - (PALM[0] - 0.5), pz + 0.1 * math.cos(ry) - PALM[1]])
 
-
-@pytest.fixture(scope="module")
-def problems():
-    return {c: load_problem(PROBLEMS / f"{n}.yaml") for c, n in CASES.items()}
 
 
 @pytest.fixture(scope="module")
@@ -51,8 +43,8 @@ def profile():
 
 
 @pytest.fixture(scope="module")
-def results(problems, profile):
-    return {c: run_profile(p, profile, seed=0) for c, p in problems.items()}
+def results(paper_problems, profile):
+    return {c: run_profile(p, profile, seed=0) for c, p in paper_problems.items()}
 
 
 def with_options(profile, **update):
@@ -64,14 +56,14 @@ def test_available():
 
 
 @pytest.mark.parametrize("case", [1, 2, 3], ids=["case1", "case2", "case3"])
-def test_initial_objective(problems, case):
-    p = problems[case]
+def test_initial_objective(paper_problems, case):
+    p = paper_problems[case]
     assert p.evaluate(p.initial_design)["objective"][0] == pytest.approx(F_INITIAL[case], rel=2e-6)
 
 
 @pytest.mark.parametrize("case", [1, 2, 3], ids=["case1", "case2", "case3"])
-def test_optimum_certified_and_feasible(problems, results, case):
-    p, r = problems[case], results[case]
+def test_optimum_certified_and_feasible(paper_problems, results, case):
+    p, r = paper_problems[case], results[case]
     assert r.status == "optimal", r.message
     assert r.raw_status == "Solve_Succeeded"
     F0 = p.evaluate(p.initial_design)["objective"][0]
@@ -86,9 +78,9 @@ def test_optimum_certified_and_feasible(problems, results, case):
 
 
 @pytest.mark.parametrize("case", [1, 2, 3], ids=["case1", "case2", "case3"])
-def test_closure_cross_checked_by_forward_kinematics(problems, results, case):
+def test_closure_cross_checked_by_forward_kinematics(paper_problems, results, case):
     """Independent of the closure Function: the FK contact frames against the targets."""
-    p, r = problems[case], results[case]
+    p, r = paper_problems[case], results[case]
     frames = p.f("fk")(p.pose_of(r.design), r.q)
     for T, target in zip(frames, p.contacts):
         T = np.array(T)
@@ -113,7 +105,7 @@ def test_case3_arms_straight_and_horizontal(results):
     np.testing.assert_allclose(np.degrees(r.q[ELBOWS]), 0.0, atol=0.05)
     np.testing.assert_allclose(r.tau_Nm[ARM_JOINTS], 0.0, atol=1e-4)
     np.testing.assert_allclose(r.tau_Nm[[0, 6]], 0.0, atol=1e-12)  # hip yaw: identically zero
-    np.testing.assert_allclose(case3_curve_residual(r.design), 0.0, atol=1e-5)
+    np.testing.assert_allclose(case3_curve_residual(*r.design), 0.0, atol=1e-5)
 
 
 def test_case3_starts_trace_the_set_of_optima(results):
@@ -123,7 +115,7 @@ def test_case3_starts_trace_the_set_of_optima(results):
     for s in starts:
         d = s["design"]
         design = (d["Px"], d["Pz"], math.radians(d["Ry_deg"]))
-        np.testing.assert_allclose(case3_curve_residual(design), 0.0, atol=1e-5)
+        np.testing.assert_allclose(case3_curve_residual(*design), 0.0, atol=1e-5)
         assert s["objective"] == pytest.approx(57.8, abs=1e-6)
         ry.append(d["Ry_deg"])
     assert max(ry) - min(ry) > 5.0
@@ -131,7 +123,7 @@ def test_case3_starts_trace_the_set_of_optima(results):
     assert near["max"]["Ry_deg"] - near["min"]["Ry_deg"] == pytest.approx(max(ry) - min(ry))
 
 
-def test_reformulations(problems, results):
+def test_reformulations(paper_problems, results):
     """Case 3: every |tau| split into exact +-tau epigraph rows; case 2: smoothed; case 1: none."""
     assert results[1].extra["reformulation"] == []
     assert results[2].extra["reformulation"] == ["18 |x| smoothed as sqrt(x^2 + eps^2), eps = 1e-06"]
@@ -147,11 +139,11 @@ TORQUE_KINDS = sorted(k for k, v in OBJECTIVES.items() if getattr(v, "expr", Non
 
 
 @pytest.mark.parametrize("kind", TORQUE_KINDS, ids=TORQUE_KINDS)
-def test_smooth_objective_matches_exact(problems, kind):
+def test_smooth_objective_matches_exact(paper_problems, kind):
     """At random torques, the reformulated objective (with s at its exact value) is the exact one
     within the smoothing: eps per |.| (its effect on a std is at most eps / tau_max)."""
     tau = ca.SX.sym("tau", 18)
-    tau_max = ca.DM(problems[1].torque_max_Nm)
+    tau_max = ca.DM(paper_problems[1].torque_max_Nm)
     k = OBJECTIVES[kind]
     ops = SmoothOps(1e-6, 1e-3)
     ref = ops.finish(k.expr(tau, tau_max, ops), 1.0 if k.sense == "maximize" else -1.0)
@@ -167,20 +159,20 @@ def test_smooth_objective_matches_exact(problems, kind):
         assert np.all(rows >= -1e-12)  # s at min_k v_k satisfies every epigraph row
 
 
-def test_seeded_starts_are_reproducible(problems, profile):
-    a = ipopt.start_designs(problems[1], profile.options, 7)
-    b = ipopt.start_designs(problems[1], profile.options, 7)
-    c = ipopt.start_designs(problems[1], profile.options, 8)
+def test_seeded_starts_are_reproducible(paper_problems, profile):
+    a = ipopt.start_designs(paper_problems[1], profile.options, 7)
+    b = ipopt.start_designs(paper_problems[1], profile.options, 7)
+    c = ipopt.start_designs(paper_problems[1], profile.options, 8)
     assert len(a) == profile.options.n_starts
-    np.testing.assert_array_equal(a[0], problems[1].initial_design)
+    np.testing.assert_array_equal(a[0], paper_problems[1].initial_design)
     np.testing.assert_array_equal(np.array(a), np.array(b))
     assert not np.allclose(np.array(a[1:]), np.array(c[1:]))
     for d in a:
-        assert np.all(problems[1].lower <= d) and np.all(d <= problems[1].upper)
+        assert np.all(paper_problems[1].lower <= d) and np.all(d <= paper_problems[1].upper)
 
 
-def test_a_failing_start_is_recorded_and_the_others_go_on(problems, profile):
-    r = run_profile(problems[1], with_options(profile, n_starts=2, starts=[[float("nan")] * 3, [0.1, 0.7, 5.0]]), 0)
+def test_a_failing_start_is_recorded_and_the_others_go_on(paper_problems, profile):
+    r = run_profile(paper_problems[1], with_options(profile, n_starts=2, starts=[[float("nan")] * 3, [0.1, 0.7, 5.0]]), 0)
     starts = r.extra["starts"]
     assert len(starts) == 4
     bad = starts[2]
@@ -193,8 +185,8 @@ def test_a_failing_start_is_recorded_and_the_others_go_on(problems, profile):
         assert {"x0", "raw_status", "status", "objective", "time_s", "iterations"} <= set(s)
 
 
-def test_every_start_failing_is_a_failed_result(problems, profile):
-    r = run_profile(problems[3], with_options(profile, n_starts=2, ipopt={**profile.options.ipopt, "max_iter": 1}), 0)
+def test_every_start_failing_is_a_failed_result(paper_problems, profile):
+    r = run_profile(paper_problems[3], with_options(profile, n_starts=2, ipopt={**profile.options.ipopt, "max_iter": 1}), 0)
     assert r.status == "failed"
     assert r.raw_status == "Maximum_Iterations_Exceeded"
     assert [s["raw_status"] for s in r.extra["starts"]] == ["Maximum_Iterations_Exceeded"] * 2
@@ -294,21 +286,21 @@ def test_accepted_ipopt_options_load(tmp_path):
     assert main(["validate", *map(str, sorted(SOLVERS.glob("*.yaml")))]) == 0
 
 
-def test_ipopt_option_refused_at_solve_when_built_in_code(problems, profile):
+def test_ipopt_option_refused_at_solve_when_built_in_code(paper_problems, profile):
     """A profile changed after load_profile (or built in code) is checked again by solve."""
     bad = with_options(profile, ipopt={**profile.options.ipopt, "linear_solver": "no_such_solver"})
     with pytest.raises(InputError) as exc:
-        run_profile(problems[1], bad, 0)
+        run_profile(paper_problems[1], bad, 0)
     assert exc.value.key == "options.ipopt.linear_solver" and exc.value.file == str(profile.path)
 
 
-def test_start_of_wrong_length_is_an_input_error_at_solve(tmp_path, problems):
+def test_start_of_wrong_length_is_an_input_error_at_solve(tmp_path, paper_problems):
     text = (SOLVERS / "ipopt.yaml").read_text()
     path = tmp_path / "short-start.yaml"
     path.write_text(text.replace("  starts: []", "  starts: [[0.05, 0.7]]"))
     prof = load_profile(path)  # the problem decides the length: loads
     with pytest.raises(InputError) as exc:
-        run_profile(problems[1], prof, 0)
+        run_profile(paper_problems[1], prof, 0)
     assert exc.value.key == "options.starts[0]" and exc.value.file == str(path)
     assert exc.value.line == [ln.startswith("  starts: []") for ln in text.splitlines()].index(True) + 1
     assert "3 values" in exc.value.expected and "Ry [deg]" in exc.value.expected
@@ -319,13 +311,13 @@ def test_start_of_wrong_length_is_an_input_error_at_solve(tmp_path, problems):
 
 
 # ---- seeds ---------------------------------------------------------------------------------------
-def test_any_int_seeds_the_starts_modulo_2_32(problems, profile):
+def test_any_int_seeds_the_starts_modulo_2_32(paper_problems, profile):
     """Seeds are taken mod 2^32 (seeds.py): a negative seed is valid, -5 and 2^32 - 5 draw the
     same starts, -5 and 5 different ones."""
-    a = np.array(ipopt.start_designs(problems[1], profile.options, -5))
-    np.testing.assert_array_equal(a, np.array(ipopt.start_designs(problems[1], profile.options, 2**32 - 5)))
-    assert not np.allclose(a[1:], np.array(ipopt.start_designs(problems[1], profile.options, 5))[1:])
-    np.testing.assert_array_equal(a[1:], [problems[1].lower + u * (problems[1].upper - problems[1].lower)
+    a = np.array(ipopt.start_designs(paper_problems[1], profile.options, -5))
+    np.testing.assert_array_equal(a, np.array(ipopt.start_designs(paper_problems[1], profile.options, 2**32 - 5)))
+    assert not np.allclose(a[1:], np.array(ipopt.start_designs(paper_problems[1], profile.options, 5))[1:])
+    np.testing.assert_array_equal(a[1:], [paper_problems[1].lower + u * (paper_problems[1].upper - paper_problems[1].lower)
                                           for u in np.random.default_rng(2**32 - 5).random((4, 3))])
 
 
@@ -339,20 +331,20 @@ def _small_profiles():
 
 
 @pytest.mark.parametrize("backend", ["ipopt", "ga", "grid"], ids=["ipopt", "ga", "grid"])
-def test_every_backend_takes_a_negative_seed(problems, backend):
+def test_every_backend_takes_a_negative_seed(paper_problems, backend):
     prof = _small_profiles()[backend]
-    a, b = run_profile(problems[1], prof, -5), run_profile(problems[1], prof, -5)
+    a, b = run_profile(paper_problems[1], prof, -5), run_profile(paper_problems[1], prof, -5)
     assert a.found and a.seed == -5, a.message
     assert a.design.tobytes() == b.design.tobytes()
-    c = run_profile(problems[1], prof, 2**32 - 5)  # the same seed mod 2^32: the same run
+    c = run_profile(paper_problems[1], prof, 2**32 - 5)  # the same seed mod 2^32: the same run
     assert c.design.tobytes() == a.design.tobytes()
 
 
 # ---- statuses and messages -----------------------------------------------------------------------
-def test_iteration_limit_at_a_feasible_start_is_feasible(problems, profile):
+def test_iteration_limit_at_a_feasible_start_is_feasible(paper_problems, profile):
     """max_iter 0 returns each start as it is: the IK-feasible ones are feasible points, reported
     as such with IPOPT's raw status, not as 'no feasible point'."""
-    p = problems[1]
+    p = paper_problems[1]
     r = run_profile(p, with_options(profile, ipopt={**profile.options.ipopt, "max_iter": 0}), 0)
     assert r.status == "feasible" and r.raw_status == "Maximum_Iterations_Exceeded"
     assert r.message.startswith("stopped: Maximum_Iterations_Exceeded at a feasible point; best feasible start")
