@@ -29,8 +29,8 @@ HISTORY_KEYS = {"gen", "evals", "n_feasible", "best_objective", "mean_objective"
 
 
 @pytest.fixture(scope="module")
-def problems():
-    return {c: load_problem(ROOT / f"problems/paper-case{c}.yaml") for c in CASES}
+def problems(paper_problems):
+    return paper_problems  # conftest's: the three paper cases keyed 1, 2, 3
 
 
 @pytest.fixture(scope="module")
