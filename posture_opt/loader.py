@@ -113,19 +113,22 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
         if push:
             raise doc.error(("objectives",), f"{push[0].name} first (a statics objective is the primary: the others "
                             "are evaluated at its answer's wrenches)", ", ".join(names))
-    statics = _statics_settings(doc, spec, objective)
+    gravity = _gravity(doc, spec, robot)
+    statics = _statics_settings(doc, spec, objective, gravity is not None)
 
     groups = cons.declare((robot, tuple(design), tuple(targets), tuple(spec.constraints), spec.forces))
     if shared is None:
         slots = {ref: k for k, p in enumerate(params) for ref in p.refs}
         shared = {"functions": build_functions(robot, plans, tuple(design), fixed, tuple(targets), objective, groups,
-                                               slots, len(params), objectives or (objective,) if objective else ()),
+                                               slots, len(params), objectives or (objective,) if objective else (),
+                                               gravity),
                   "robot_path": robot_path, "robot": robot, "plans": plans}
     values_p = np.array([p.value for p in params], float)
     prob = PostureProblem(spec.name, Path(path), spec.description, robot, tuple(design), fixed, tuple(targets),
                           objective, tuple(spec.constraints), spec.reference, shared["functions"], spec.forces,
                           statics, groups, float(spec.tolerance), params, values_p, raw, shared,
-                          objectives=objectives or ((objective,) if objective is not None else ()))
+                          objectives=objectives or ((objective,) if objective is not None else ()),
+                          gravity_mps2=gravity)
     if prob.statics_objective:
         prob._push_objective()  # builds the statics program now: its InputErrors belong to loading
     return prob
@@ -140,13 +143,35 @@ def _objective(doc, o, where: tuple) -> Objective:
     return Objective(kind)
 
 
-def _statics_settings(doc, spec, objective) -> StaticsSettings | None:
-    """The statics block, checked against ``forces`` and the objective (InputError with lines)."""
+def _gravity(doc, spec, robot) -> tuple | None:
+    """The problem's gravity vector [m/s^2] (``gravity: true`` = [0, 0, -9.81]), or None."""
+    from .model.gravity import DEFAULT_GRAVITY_MPS2
+
+    g = spec.gravity
+    if g is None or g is False:
+        return None
+    g = DEFAULT_GRAVITY_MPS2 if g is True else tuple(float(x) for x in g)
+    if not np.any(g):
+        raise doc.error(("gravity",), "true, false, or a non-zero vector [gx, gy, gz] in m/s^2", str(list(g)))
+    if not robot.mass_kg > 0:
+        raise doc.error(("gravity",), "a robot with masses (mass_kg in its robot file, or URDF inertials) under "
+                        "gravity", f"robot '{robot.name}' without any mass")
+    if spec.forces == "equilibrium" and not (g[0] == 0 and g[1] == 0 and g[2] < 0):
+        raise doc.error(("gravity",), "gravity along -z under forces: equilibrium (the statics rows put the "
+                        "weight along -z: [0, 0, -g])", str(list(g)))
+    return g
+
+
+def _statics_settings(doc, spec, objective, gravity: bool = False) -> StaticsSettings | None:
+    """The statics block, checked against ``forces``, gravity and the objective (InputError with lines)."""
     st = spec.statics
-    if spec.forces == "equilibrium" and (st is None or st.weight_N is None):
+    if gravity and st is not None and st.weight_N is not None:
+        raise doc.error(("statics", "weight_N"), "no weight_N under gravity (the weight is the robot's mass times "
+                        "|g|, at its whole-body centre of mass)", f"weight_N {st.weight_N:g} N beside gravity")
+    if spec.forces == "equilibrium" and not gravity and (st is None or st.weight_N is None):
         line = doc.line(("statics", "weight_N")) if st is not None else doc.line(("forces",))
         raise InputError(str(doc.path), "statics.weight_N", "the body weight [N] at the COG (required by "
-                         "forces: equilibrium)", "nothing", line)
+                         "forces: equilibrium without gravity)", "nothing", line)
     if objective is not None and objective.kind.statics and spec.forces != "equilibrium":
         raise doc.error(("objective", "kind"), f"forces: equilibrium for {objective.name} (the push needs "
                         "contact forces solved from statics)", f"forces: {spec.forces}")
@@ -164,6 +189,10 @@ def _statics_settings(doc, spec, objective) -> StaticsSettings | None:
                              f"by objective.kind '{objective.name}' under forces: equilibrium; only max_push_force "
                              "under forces: equilibrium finds its own push)", "nothing",
                              doc.line(("statics", "push", "force_N")))
+    if st is None and spec.forces == "equilibrium":  # under gravity the block may be left out: its defaults
+        from .config.problem_file import StaticsFileSpec
+
+        st = StaticsFileSpec()
     if st is None:
         return None
     d = np.array(st.push.direction, float)

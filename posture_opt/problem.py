@@ -115,6 +115,7 @@ class PostureProblem:
     _shared: dict = field(default_factory=dict, repr=False, compare=False)  # compiled, shared by with_params
     _cache: dict = field(default_factory=dict, repr=False, compare=False)  # per-values: statics, bound Functions
     objectives: tuple = ()  # Objective of every objective (a Pareto problem: 2 or 3; else the one objective)
+    gravity_mps2: tuple | None = None  # (3,) world gravity [m/s^2] in the torques, or None (model/gravity.py)
 
     def __getstate__(self):
         # compiled solvers and per-value caches stay in their process (pickled to a worker, a
@@ -190,7 +191,12 @@ class PostureProblem:
 
     @property
     def weight_N(self) -> float | None:
-        """Body weight [N] from the statics block, or None."""
+        """Body weight [N]: under gravity the robot's, M |g| (at the whole-body COM); else the
+        statics block's (at the body point), or None."""
+        if self.gravity_mps2 is not None:
+            from .model.gravity import weight_N
+
+            return weight_N(self.robot, self.gravity_mps2)
         return None if self.statics is None else self.statics.weight_N
 
     @property
@@ -376,7 +382,7 @@ def load_problem(path) -> PostureProblem:
 
 
 def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective, groups, slots=None,
-                    n_params: int = 0, objectives=()) -> dict:
+                    n_params: int = 0, objectives=(), gravity_mps2=None) -> dict:
     """Compile every Function of the model once.
 
     ``evaluate`` (design -> everything, q from the IK) and ``evaluate_q`` (design, q -> the same
@@ -390,6 +396,11 @@ def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective,
     (n_params,); those numbers enter as p's entries, so the Functions that depend on them (ik,
     closure, torques, evaluate, evaluate_q) take ``p`` as their last input. Without parameters
     the expressions are exactly the constant ones.
+
+    ``gravity_mps2`` (3,) or None: the links' weights join every torque (torque_map, and so
+    torques, evaluate, evaluate_q and the NLPs built on them): tau = sum_c J_c^T w_c +
+    tau_gravity (model/gravity.py), with ``com`` (pose, q) -> the whole-body COM and
+    ``gravity_torques`` (pose, q) -> tau_gravity; None: the expressions exactly as without.
     """
     slots = dict(slots or {})
     n = robot.n_joints
@@ -401,6 +412,14 @@ def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective,
     names = [t.name for t in targets]
     jac = [jacobian_ad(robot, frames, c, q) for c in names]
     tau_map = sum((ca.mtimes(J.T, W[:, k]) for k, J in enumerate(jac)), ca.SX.zeros(n, 1))
+    fns = {}
+    if gravity_mps2 is not None:
+        from .model import gravity
+
+        tau_g = gravity.gravity_torques(robot, frames, q, gravity_mps2)
+        tau_map = tau_map + tau_g
+        fns["com"] = ca.Function("com", [pose, q], [gravity.com_world(robot, frames)], ["pose", "q"], ["com_world_m"])
+        fns["gravity_torques"] = ca.Function("gravity_torques", [pose, q], [tau_g], ["pose", "q"], ["tau_gravity_Nm"])
 
     def target_vec(t, key, values):
         """A contact target's 3-vector: numbers, or p's entries where the file references a parameter."""
@@ -418,7 +437,6 @@ def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective,
         closure += [T[:3, 3] - position[t.name], spatial.rotation_error(ca.DM(t.R_world), T[:3, :3])]
     closure = ca.vertcat(*closure)
 
-    fns = {}
     fns["fk"] = ca.Function("fk", [pose, q], [frames.T_world_contact[c] for c in names],
                             ["pose", "q"], [f"T_world_{c}" for c in names])
     fns["joint_frames"] = ca.Function("joint_frames", [pose, q], list(frames.T_world_joint),

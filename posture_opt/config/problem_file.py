@@ -18,8 +18,8 @@ from typing import Literal
 
 from pydantic import Field, ValidationInfo, field_validator, model_validator
 
-from .quantities import (Angle_deg, Direction, Flag, Force_N, Friction, Length_m, Moment_Nm, Number, PushForce_N,
-                         Torque_Nm, Weight_N, check_pose_value, vec3)
+from .quantities import (Angle_deg, Direction, Flag, Force_N, Friction, Gravity_mps2, Length_m, Moment_Nm, Number,
+                         PushForce_N, Torque_Nm, Weight_N, check_pose_value, vec3)
 from .validate import Strict
 from .yamlio import regular_file_problem
 
@@ -157,6 +157,9 @@ class ProblemFile(Strict):
     # fixed: the contacts' force_N (the paper's); equilibrium: contact wrenches solved from
     # whole-body statics (the statics block), per design, by the objective that needs them
     forces: Literal["fixed", "equilibrium"] = "fixed"
+    # the links' weights in the torques (and, under equilibrium, the whole-body COM and weight):
+    # true = [0, 0, -9.81] m/s^2, or a world vector; absent or false: none (the paper's massless limbs)
+    gravity: Flag | vec3(Gravity_mps2) | None = None
     statics: StaticsFileSpec | None = None
     objective: ObjectiveSpec | None = None
     # a Pareto problem's objectives (2 or 3; the first is the primary unless objective says it)

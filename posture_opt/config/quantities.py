@@ -14,6 +14,8 @@ no number a file accepts can overflow the model (a force of 1e300 N would make t
     push size                     0 <= x <= 1e6 N           PushForce_N
     friction coefficient          0 <= x <= 10              Friction
     direction component           |x| <= 1e6 (no unit)      Direction
+    link mass                     0 <= x <= 1e4 kg          Mass_kg
+    gravity component             |x| <= 100 m/s^2          Gravity_mps2
 
 Vectors (``Vec3``, ``Vec2``) must have exactly their length: a short one says "3 numbers,
 found 2", not that an item is missing. The README's bad-input paragraph lists the same ranges.
@@ -77,6 +79,10 @@ Weight_N = quantity("a weight", 0.0, FORCE_MAX_N, "N", lo_open=True)
 PushForce_N = quantity("a push", 0.0, FORCE_MAX_N, "N")
 Friction = quantity("a friction coefficient", 0.0, FRICTION_MAX)
 Direction = quantity("a direction component", -DIRECTION_MAX, DIRECTION_MAX)
+MASS_MAX_KG = 1e4  # with |g| <= 100 m/s^2 and 100 m levers: no torque beyond 1e8 Nm
+GRAVITY_MAX_MPS2 = 100.0
+Mass_kg = quantity("a mass", 0.0, MASS_MAX_KG, "kg")
+Gravity_mps2 = quantity("a gravity component", -GRAVITY_MAX_MPS2, GRAVITY_MAX_MPS2, "m/s^2")
 
 # the pose components' ranges by the unit a file gives them in (design bounds, fixed values)
 POSE_RANGE = {"m": ("a position", LENGTH_MAX_M), "deg": ("an angle", ANGLE_MAX_DEG)}

@@ -6,17 +6,22 @@ parallel to the parent frame at zero angle; the joint rotates about ``axis`` (a 
 its own frame). Contacts are fixed frames on a joint's link, with an optional ``rpy_deg``
 (X-Y-Z Euler angles of the contact frame in that link frame). Every number is strict, finite and
 within its quantity's range (quantities.py).
+
+Masses (optional, for problems with ``gravity``): a joint's ``mass_kg`` is the mass of the link it
+moves, ``com_m`` its centre of mass in the joint's frame (default the joint's origin); the base's
+are ``base_mass_kg`` and ``base_com_m`` (in the base frame). A ``com_m`` without its mass is an
+error; a robot without any mass has no weight (the paper's, whose limbs are massless).
 """
 
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import Field, field_validator, model_validator
 
 from ..errors import InputError
-from .quantities import Angle_deg, Integer, Length_m, PositiveLength_m, TorqueLimit_Nm, Vec3, vec2, vec3
+from .quantities import Angle_deg, Integer, Length_m, Mass_kg, PositiveLength_m, TorqueLimit_Nm, Vec3, vec2, vec3
 from .validate import Strict, validate
 from .yamlio import Document, load_yaml
 
@@ -56,6 +61,14 @@ class JointSpec(_Placed):
     axis: Vec3
     torque_max_Nm: TorqueLimit_Nm
     position_limits_deg: vec2(Angle_deg) | None = None
+    mass_kg: Mass_kg | None = None  # the mass of the link this joint moves
+    com_m: vec3(Length_m) | None = None  # its centre of mass in the joint's frame (default: the origin)
+
+    @model_validator(mode="after")
+    def _com_with_mass(self):
+        if self.com_m is not None and self.mass_kg is None:
+            raise ValueError("mass_kg beside com_m (a centre of mass without a mass)")
+        return self
 
     @field_validator("axis")
     @classmethod
@@ -91,8 +104,16 @@ class ContactSpec(_Placed):
 class RobotFile(Strict):
     name: str
     base: str = "body"
+    base_mass_kg: Mass_kg | None = None  # the base's own mass (the trunk), at base_com_m
+    base_com_m: vec3(Length_m) | None = None  # in the base frame (default: its origin, the body pose)
     joints: list[JointSpec] = Field(min_length=1)
     contacts: list[ContactSpec] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _base_com_with_mass(self):
+        if self.base_com_m is not None and self.base_mass_kg is None:
+            raise ValueError("base_mass_kg beside base_com_m (a centre of mass without a mass)")
+        return self
 
 
 def load_robot_file(path) -> tuple[RobotFile, Document]:
@@ -150,18 +171,28 @@ def _check_tree(robot: RobotFile, doc: Document) -> None:
 
 
 # ---- a URDF robot: the tree from the URDF, the contact frames from a YAML wrapper -----------------
+class UrdfPackageRef(Strict):
+    """A URDF shipped in an installed distribution: its name (as pip knows it) and the file's
+    path below the distribution's data folder (for example-robot-data: share/example-robot-data/)."""
+
+    package: str = Field(min_length=1)
+    path: str = Field(min_length=1)
+
+
 class UrdfRobotFile(Strict):
     """A robot YAML that wraps a URDF (model/urdf.py reads the URDF).
 
     The URDF gives the kinematic tree, joint limits, effort (torque) limits and link masses; the
     wrapper gives what URDF lacks: the contact frames. ``urdf``: the URDF's path, relative to this
-    file. ``base``: the link at the body pose (default: the URDF's root link). ``name``: default
+    file, or a file inside an installed Python distribution, ``{package: example-robot-data,
+    path: robots/.../x.urdf}`` (its data files, found through importlib.metadata: no machine
+    path). ``base``: the link at the body pose (default: the URDF's root link). ``name``: default
     the URDF's robot name. A contact's ``parent`` names a URDF link (any link: one hung on a fixed
     joint is folded into the moving link that carries it); ``origin_m``/``length_m`` and ``rpy_deg``
     place the contact frame in that link's frame, as in a YAML robot.
     """
 
-    urdf: str = Field(min_length=1)
+    urdf: Annotated[str, Field(min_length=1)] | UrdfPackageRef
     name: str | None = None
     base: str | None = None
     contacts: list[ContactSpec] = Field(min_length=1)

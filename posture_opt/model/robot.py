@@ -9,8 +9,10 @@ A joint sits in its parent's frame at the fixed transform ``T_parent_joint = [R_
 offset_m]`` and turns about its axis: ``T_world_child = T_world_parent T_parent_joint Rot(axis, q)``.
 Robot files in the project's YAML place joints by a translation only (``R_parent_joint`` = I, the
 same expressions as before rotations existed); a URDF robot (model/urdf.py) may rotate them
-(its joint origins' ``rpy``). ``links`` keeps the URDF links' masses and centres of mass for the
-gravity terms to come (not used in the torques yet; a YAML robot has none).
+(its joint origins' ``rpy``). ``links`` holds the masses and centres of mass (a URDF's
+inertials, a YAML robot's optional ``mass_kg``/``com_m`` and ``base_mass_kg``/``base_com_m``),
+each fixed to the frame of the joint that moves it (``T_world_link[joint]``, after the joint's
+rotation) or of the base: the gravity terms of model/gravity.py.
 """
 
 from __future__ import annotations
@@ -81,12 +83,17 @@ class Robot:
     base: str
     joints: tuple[Joint, ...]
     contacts: tuple[Contact, ...]
-    links: tuple[Link, ...] = ()  # masses (URDF robots); not used in the torques yet
+    links: tuple[Link, ...] = ()  # masses: the gravity terms (model/gravity.py); none in the paper robot
     urdf_path: Path | None = None  # the URDF file of a URDF robot (path is then its wrapper YAML)
 
     @property
     def mass_kg(self) -> float:
         return float(sum(lk.mass_kg for lk in self.links))
+
+    @property
+    def massive_links(self) -> tuple[Link, ...]:
+        """The links with a positive mass (those gravity acts on)."""
+        return tuple(lk for lk in self.links if lk.mass_kg > 0)
 
     @property
     def n_joints(self) -> int:
@@ -133,6 +140,11 @@ def load_robot(path, planar_ik: bool = True) -> Robot:
                   np.array(js.axis, float), float(js.torque_max_Nm), lim)
         joints.append(j)
         by_name[j.name] = j
+    zero_inertia = np.zeros((3, 3))
+    links = [Link(spec.base, spec.base, float(spec.base_mass_kg), np.array(spec.base_com_m or (0.0, 0.0, 0.0), float),
+                  zero_inertia)] if spec.base_mass_kg is not None else []
+    links += [Link(f"{js.name}_link", js.name, float(js.mass_kg), np.array(js.com_m or (0.0, 0.0, 0.0), float),
+                   zero_inertia) for js in sorted(spec.joints, key=lambda j: j.number) if js.mass_kg is not None]
     contacts = []
     for cs in spec.contacts:
         chain, node = [], cs.parent
@@ -144,7 +156,7 @@ def load_robot(path, planar_ik: bool = True) -> Robot:
         sr = cs.support_rectangle
         contacts.append(Contact(cs.name, cs.limb, cs.kind, cs.parent, np.array(cs.offset_m, float), R, rpy,
                                 tuple(reversed(chain)), sr.length_m if sr else None, sr.width_m if sr else None))
-    return Robot(spec.name, Path(path), spec.base, tuple(joints), tuple(contacts))
+    return Robot(spec.name, Path(path), spec.base, tuple(joints), tuple(contacts), tuple(links))
 
 
 @dataclass(frozen=True)
@@ -154,6 +166,7 @@ class Frames:
     T_world_joint: tuple  # one 4x4 per joint, joint-number order
     T_world_contact: dict  # contact name -> 4x4
     axis_world: tuple  # one 3-vector per joint
+    T_world_link: dict = field(default_factory=dict)  # base or joint name -> 4x4 of the frame it moves (after q)
 
 
 def forward_kinematics(robot: Robot, pose, q) -> Frames:
@@ -184,7 +197,7 @@ def forward_kinematics(robot: Robot, pose, q) -> Frames:
     for c in robot.contacts:
         T_link_contact = spatial.homogeneous(ca.DM(c.R_link_contact), ca.DM(c.offset_m))
         T_contact[c.name] = ca.mtimes(T_world[c.parent], T_link_contact)
-    return Frames(tuple(T_joint), T_contact, tuple(axes))
+    return Frames(tuple(T_joint), T_contact, tuple(axes), T_world)
 
 
 def jacobian_ad(robot: Robot, frames: Frames, contact: str, q) -> ca.SX:

@@ -28,8 +28,9 @@ URDF -> Robot (frames as URDF defines them):
 Robot -> URDF: the base link, one link per joint (``<joint>_link``), revolute joints (continuous
 where the joint has no position limits) with origin xyz/rpy, axis and limits (effort = torque
 limit; velocity: a placeholder, the model is static), and each contact frame as a fixed child
-link named after the contact (joint ``<contact>_frame``). Meshes are never read or written; nor,
-yet, are masses (a YAML robot has none; a URDF robot's ``links`` are not exported).
+link named after the contact (joint ``<contact>_frame``), and an ``<inertial>`` on each link with
+mass (the links fixed to one body merged: masses add, inertias by parallel axes). Meshes are
+never read or written.
 """
 
 from __future__ import annotations
@@ -343,13 +344,42 @@ def planar_ik_misfit(robot: Robot, urdf: UrdfDoc) -> InputError | None:
     return None
 
 
+EXTRAS = {"example-robot-data": "robots"}  # the project's extra that installs a distribution of robot files
+
+
+def package_file(doc, ref) -> Path:
+    """The file ``ref.path`` of the installed distribution ``ref.package`` (UrdfPackageRef): the one
+    file of the distribution's record whose path ends with it (example-robot-data installs its
+    robots under cmeel.prefix/share/example-robot-data/). A distribution that is not installed,
+    or no such file in it, is an InputError naming the wrapper's key."""
+    import importlib.metadata as metadata
+
+    try:
+        dist = metadata.distribution(ref.package)
+    except metadata.PackageNotFoundError:
+        extra = EXTRAS.get(ref.package)
+        how = f'pip install -e ".[{extra}]"' if extra else f"pip install {ref.package}"
+        raise doc.error(("urdf", "package"), f"an installed Python distribution ({how})",
+                        f"'{ref.package}', which is not installed") from None
+    want = "/" + ref.path.strip("/")
+    hits = [f for f in (dist.files or ()) if ("/" + f.as_posix()).endswith(want)]
+    if len(hits) != 1:
+        raise doc.error(("urdf", "path"), f"the path of one file of {ref.package} {dist.version}",
+                        f"'{ref.path}': {len(hits)} files of the distribution end with it")
+    return Path(dist.locate_file(hits[0])).resolve()
+
+
 def load_urdf_robot(path, planar_ik: bool = True) -> Robot:
-    """The Robot of a URDF wrapper YAML (config.robot_file.UrdfRobotFile) and the URDF it names."""
+    """The Robot of a URDF wrapper YAML (config.robot_file.UrdfRobotFile) and the URDF it names
+    (a path relative to the wrapper, or a file of an installed distribution)."""
     spec, doc = load_urdf_wrapper(path)
-    urdf_path = (Path(path).parent / spec.urdf).resolve()
-    if not urdf_path.exists():
-        raise doc.error(("urdf",), "a path to an existing URDF file (relative to this file)",
-                        f"'{spec.urdf}' -> {urdf_path}, which does not exist")
+    if isinstance(spec.urdf, str):
+        urdf_path = (Path(path).parent / spec.urdf).resolve()
+        if not urdf_path.exists():
+            raise doc.error(("urdf",), "a path to an existing URDF file (relative to this file)",
+                            f"'{spec.urdf}' -> {urdf_path}, which does not exist")
+    else:
+        urdf_path = package_file(doc, spec.urdf)
     urdf = read_urdf(urdf_path)
     robot = robot_from_urdf(urdf, spec.contacts, spec.base, spec.name, (Path(path), doc))
     if planar_ik:
@@ -376,6 +406,36 @@ def link_name(joint: Joint) -> str:
     return f"{joint.name}_link"
 
 
+def body_inertials(robot: Robot) -> dict:
+    """{body (base or joint name): (mass [kg], com (3,), inertia about the com (3, 3))}: the links
+    fixed to each body merged (masses add, the com is their mean, inertias by parallel axes)."""
+    out = {}
+    for body in {lk.body for lk in robot.links}:
+        mine = [lk for lk in robot.links if lk.body == body]
+        m = sum(lk.mass_kg for lk in mine)
+        if not m > 0:
+            continue
+        com = sum(lk.mass_kg * lk.com_m for lk in mine) / m
+        inertia = sum(lk.inertia_kgm2 + lk.mass_kg * (np.dot(r, r) * np.eye(3) - np.outer(r, r))
+                      for lk in mine for r in [lk.com_m - com])
+        out[body] = (float(m), com, inertia)
+    return out
+
+
+def _inertial(link, inertial) -> None:
+    """A link's <inertial> (origin at the com, axes of the link), when it has mass."""
+    if inertial is None:
+        return
+    from xml.etree import ElementTree as ET
+
+    m, com, inertia = inertial
+    e = ET.SubElement(link, "inertial")
+    ET.SubElement(e, "origin", xyz=_vec(com), rpy="0 0 0")
+    ET.SubElement(e, "mass", value=_num(m))
+    names = {"ixx": (0, 0), "ixy": (0, 1), "ixz": (0, 2), "iyy": (1, 1), "iyz": (1, 2), "izz": (2, 2)}
+    ET.SubElement(e, "inertia", {k: _num(inertia[i, j]) for k, (i, j) in names.items()})
+
+
 def robot_to_urdf(robot: Robot, source: str = "") -> str:
     """The robot as URDF text (see the module docstring for the naming)."""
     from xml.etree import ElementTree as ET
@@ -391,9 +451,10 @@ def robot_to_urdf(robot: Robot, source: str = "") -> str:
         if c.name in body_link.values():
             raise InputError(str(robot.path), f"contacts.{c.name}", "a contact name that no exported link has",
                              f"the link '{c.name}' of the base or a joint")
-    ET.SubElement(root, "link", name=robot.base)
+    mass = body_inertials(robot)
+    _inertial(ET.SubElement(root, "link", name=robot.base), mass.get(robot.base))
     for j in robot.joints:
-        ET.SubElement(root, "link", name=link_name(j))
+        _inertial(ET.SubElement(root, "link", name=link_name(j)), mass.get(j.name))
         e = ET.SubElement(root, "joint", name=j.name, type="continuous" if j.limits_rad is None else "revolute")
         ET.SubElement(e, "parent", link=body_link[j.parent])
         ET.SubElement(e, "child", link=link_name(j))
