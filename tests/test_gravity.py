@@ -272,3 +272,69 @@ def test_a_missing_package_names_the_extra(tmp_path, capsys):
     with pytest.raises(InputError) as exc:
         load_robot(tmp_path / "r.yaml", planar_ik=False)
     assert exc.value.key == "urdf.path" and "0 files" in str(exc.value)
+
+
+# ---- whole-body statics under gravity ------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def push_gravity(massive_paper):
+    """push-max on the paper robot with masses, gravity: true and no weight_N (the robot's weight)."""
+    robot_yaml, _, _ = massive_paper
+    doc = yaml.safe_load((PROBLEMS / "push-max.yaml").read_text())
+    doc["robot"], doc["gravity"] = robot_yaml.name, True
+    del doc["statics"]["weight_N"]
+    path = robot_yaml.parent / "push-max-gravity.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return load_problem(path)
+
+
+def test_statics_use_the_robot_weight_at_its_com(massive_paper, push_gravity):
+    """The largest push at the initial posture: its wrenches balance the robot's weight at
+    Pinocchio's whole-body COM, its torques are Pinocchio's sum J^T w - G(q), within the limits;
+    the cvxpy reference path gives the same push."""
+    from posture_opt.statics import Statics, posture_at_design
+
+    _, urdf_path, _ = massive_paper
+    problem = push_gravity
+    robot = problem.robot
+    assert problem.weight_N == pytest.approx(robot.mass_kg * 9.81, rel=1e-15)
+    data = posture_at_design(problem, problem.initial_design)
+    assert data.ik_ok
+    po = problem._push_objective()
+    r = po.statics.solve(data, problem.weight_N, None, "max_push")
+    assert r.ok and r.path == "direct" and r.value > 1.0, (r.status, r.value)
+    ref = Statics(po.spec, robot.n_joints, direct=False).solve(data, problem.weight_N, None, "max_push")
+    assert ref.ok and ref.value == pytest.approx(r.value, rel=1e-6)
+
+    model, ids = pinocchio_model(urdf_path, robot)
+    pdata = model.createData()
+    x = pin_configuration(model, robot, data.pose, data.q)
+    com = pin.centerOfMass(model, pdata, x)
+    np.testing.assert_allclose(data.p_cog_m, com, atol=1e-12)
+    pin.framesForwardKinematics(model, pdata, x)
+    G = pin.computeGeneralizedGravity(model, pdata, x)
+    tau_pin = -G
+    force, moment = np.array([0.0, 0.0, -problem.weight_N]), np.zeros(3)
+    for k, fid in enumerate(ids):
+        J = pin.computeFrameJacobian(model, pdata, x, fid, pin.LOCAL_WORLD_ALIGNED)
+        tau_pin = tau_pin + J.T @ r.W_world[:, k]
+        p = pdata.oMf[fid].translation
+        force += r.W_world[:3, k]
+        moment += np.cross(p - com, r.W_world[:3, k]) + r.W_world[3:, k]
+    cols = velocity_columns(model, robot)
+    np.testing.assert_allclose(r.tau_Nm, tau_pin[cols], atol=1e-9)
+    assert np.abs(force).max() < 1e-6 and np.abs(moment).max() < 1e-6, (force, moment)
+    assert np.all(np.abs(r.tau_Nm) <= robot.torque_max_Nm * (1 + 1e-7))
+    assert np.abs(data.tau_gravity_Nm).max() > 1.0  # the weights matter to the answer
+
+
+def test_ipopt_push_under_gravity_is_the_statics_answer(push_gravity):
+    """IPOPT's statics NLP (COM from problem.f('com'), torques by torque_map with the weights)
+    ends where the per-posture LP (the same rows on the COM and the weights' torques) agrees."""
+    import posture_opt as po
+
+    res = po.solve(push_gravity, "ipopt", seed=0)
+    assert res.status in ("optimal", "feasible"), res.status
+    ev = push_gravity.evaluate(res.design)
+    assert res.objective_value == pytest.approx(float(ev["objective"][0]), rel=1e-6)
+    start = push_gravity.evaluate(push_gravity.initial_design)
+    assert res.objective_value >= float(start["objective"][0]) - 1e-6

@@ -2,7 +2,8 @@
 
 Variables x = (d, q, w): the design d, the joint angles q, and the local contact wrenches w
 (posture_opt/statics/rows.py: per contact (f, m) in its own frame, f only at the palms). With
-pose(d) the body pose, T_c = problem.f('fk')(pose, q), p_cog = pose[:3]:
+pose(d) the body pose, T_c = problem.f('fk')(pose, q), p_cog = pose[:3] (under gravity the
+whole-body COM problem.f('com')(pose, q), with the robot's weight; torque_map has the weights' torques):
 
     maximize    P(pose, q, w) = -d_push . sum_palms R_c f_c            the push [N]
     subject to  r_kept(pose(d), q) = 0                                  the closure groups (nlp.py)
@@ -141,7 +142,9 @@ def _compile_push_nlp(problem, options, profile_file: str, balanced: bool = Fals
 
     T = problem.f("fk")(pose, q)
     T = list(T) if isinstance(T, (tuple, list)) else [T]
-    rows = statics_rows(spec, T, pose[:3], w, po.weight_N)
+    # the weight at the body point, or under gravity at the whole-body COM (torque_map then has the weights' torques)
+    p_cog = problem.f("com")(pose, q) if problem.gravity_mps2 is not None else pose[:3]
+    rows = statics_rows(spec, T, p_cog, w, po.weight_N)
     tau = problem.f("torque_map")(pose, q, rows.W_world)
     limits = "torque_limits" in problem.constraints  # inside the statics group under equilibrium
     tmax = problem.torque_max_Nm

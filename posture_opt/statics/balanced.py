@@ -37,7 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .contacts import StaticsSpec
-from .lp import UPDATE_SETTINGS, StaticsLP, clarabel, posture_input_names, posture_symbols
+from .lp import UPDATE_SETTINGS, StaticsLP, clarabel, gravity_symbol, posture_input_names, posture_symbols
 from .rows import statics_rows, torque_ratio_rows
 
 LP, QP = "lp", "qp"
@@ -58,8 +58,9 @@ def program_function(spec: StaticsSpec, n_joints: int, kind: str, limits: bool =
     T, p_cog, J, tau_max, weight, push, x = posture_symbols(spec, n)
     n_x = x.shape[0]
 
+    tg = gravity_symbol(spec, n)
     rows = statics_rows(spec, T, p_cog, x, weight)
-    ratio = torque_ratio_rows(spec, J, rows.W_world, tau_max, n)
+    ratio = torque_ratio_rows(spec, J, rows.W_world, tau_max, n, *tg)
     eq = [rows.equalities, rows.push_N - push]
     keep = {"unilateral", "cop"} | ({"friction"} if spec.cone == "pyramid" else set())
     ineq = [rows.inequalities[i] for i, f in enumerate(rows.ineq_families) if f in keep]
@@ -87,7 +88,7 @@ def program_function(spec: StaticsSpec, n_joints: int, kind: str, limits: bool =
         raise RuntimeError("balanced program rows not affine in the wrenches")  # guards the Jacobian reading
     A = -Jg
     b = ca.substitute(g, z, ca.DM.zeros(z.shape[0]))
-    inputs = [*T, p_cog, *J, tau_max, weight, push]
+    inputs = [*T, p_cog, *J, tau_max, weight, push, *tg]
     fn = ca.Function(f"balanced_{kind}", inputs, [ca.densify(ca.SX(c)), A.nz[:], ca.densify(b)],
                      posture_input_names(spec), ["c", "A_nz", "b"])
     pattern = (np.array(A.sparsity().colind(), np.int64), np.array(A.sparsity().row(), np.int64), A.shape)

@@ -14,7 +14,11 @@ Conventions (every quantity in the world frame {I} unless its name says otherwis
   direction ``d`` (default +x, forward); by reaction the object applies ``-P d`` (plus any
   friction across ``d``) to the palms: ``P = -d . sum_{pushing contacts} f_c``. The pushing
   contacts are those of kind ``palm``.
-- The weight ``mg`` [N] acts at the COG, the body-frame origin ``pose[:3]``, along -z.
+- The weight ``mg`` [N] acts at the COG, along -z: without gravity (the paper's massless limbs)
+  the body-frame origin ``pose[:3]`` with the problem's ``statics.weight_N``; under the
+  problem's ``gravity`` the whole-body centre of mass ``problem.f('com')(pose, q)`` with the
+  robot's weight M |g| (model/gravity.py), and the links' weights load the joints too:
+  ``tau_gravity_Nm`` = problem.f('gravity_torques') joins every torque row below.
 - Surface contacts (those with a support rectangle: the soles) carry a moment; the rectangle is
   centred on the contact point, its length along the frame's x, its width along y. Contacts
   without one (the palms) are point contacts: m_c = 0.
@@ -24,9 +28,10 @@ Whole-body static equilibrium (the 6 floating-base rows; limbs are massless, MOD
     sum_c f_c + (0, 0, -mg) = 0
     sum_c (m_c + (p_c - p_cog) x f_c) = 0          (moments about the COG)
 
-and the joint rows give the torques ``tau = sum_c J_c^T w_c = JT @ vec(W)``, JT = [J_1^T ...
-J_n^T] (n_joints x 6 n_contacts), J_c from ``problem.f('jacobians')``: the same mapping as
-``problem.f('torque_map')`` and the fixed-force ``problem.f('torques')``.
+and the joint rows give the torques ``tau = sum_c J_c^T w_c (+ tau_gravity) = JT @ vec(W)
+(+ tau_gravity)``, JT = [J_1^T ... J_n^T] (n_joints x 6 n_contacts), J_c from
+``problem.f('jacobians')``: the same mapping as ``problem.f('torque_map')`` and the fixed-force
+``problem.f('torques')``.
 """
 
 from __future__ import annotations
@@ -73,6 +78,7 @@ class StaticsSpec:
     push_direction: np.ndarray  # (3,) unit, world: the direction the robot pushes the object
     cone: str  # "pyramid" (inscribed 4-face, |f_t,i| <= mu/sqrt2 f_n) | "soc" (||f_t|| <= mu f_n)
     torsion: bool  # bound the surface contacts' torsion |m_z|
+    gravity: bool = False  # the links' weights load the joints: PostureData.tau_gravity_Nm in the torque rows
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -122,7 +128,8 @@ def statics_spec(problem, cone: str = "pyramid", push_direction=(1.0, 0.0, 0.0),
     if not any(c.pushes for c in models):
         raise InputError(str(problem.path), "contacts", "at least one palm contact (where the object acts)",
                          "none")
-    return StaticsSpec(tuple(models), d / np.linalg.norm(d), cone, bool(torsion))
+    return StaticsSpec(tuple(models), d / np.linalg.norm(d), cone, bool(torsion),
+                       getattr(problem, "gravity_mps2", None) is not None)
 
 
 def resolve_weight(problem, weight_N=None) -> float:
@@ -143,7 +150,9 @@ class PostureData:
     pose (6,) m/rad; q (n_joints,) rad; p_cog_m (3,); R_world_c (n_c, 3, 3); p_world_c (n_c, 3) m;
     J_c (n_c, 6, n_joints) rows [linear; angular] at the contact point, world;
     tau_max_Nm (n_joints,); ik_ok: the IK reached every contact target (False: q is the IK's
-    best effort and the contact frames are not where the problem puts them).
+    best effort and the contact frames are not where the problem puts them); tau_gravity_Nm
+    (n_joints,) the links' weights' torques under gravity (p_cog_m is then the whole-body COM),
+    None without.
     """
 
     pose: np.ndarray
@@ -154,6 +163,7 @@ class PostureData:
     J_c: np.ndarray
     tau_max_Nm: np.ndarray
     ik_ok: bool
+    tau_gravity_Nm: np.ndarray | None = None
 
     @property
     def JT(self) -> np.ndarray:
@@ -179,8 +189,12 @@ def posture_data(problem, pose, q, ik_ok: bool = True) -> PostureData:
     J = problem.f("jacobians")(pose, q)
     T = [np.array(t) for t in (T if isinstance(T, (tuple, list)) else [T])]
     J = [np.array(j) for j in (J if isinstance(J, (tuple, list)) else [J])]
-    return PostureData(pose, q, pose[:3].copy(), np.array([t[:3, :3] for t in T]), np.array([t[:3, 3] for t in T]),
-                       np.array(J), problem.torque_max_Nm.astype(float), bool(ik_ok))
+    p_cog, tau_g = pose[:3].copy(), None
+    if "com" in problem.functions:  # under gravity: the whole-body COM and the weights' torques
+        p_cog = np.array(problem.f("com")(pose, q)).ravel()
+        tau_g = np.array(problem.f("gravity_torques")(pose, q)).ravel()
+    return PostureData(pose, q, p_cog, np.array([t[:3, :3] for t in T]), np.array([t[:3, 3] for t in T]),
+                       np.array(J), problem.torque_max_Nm.astype(float), bool(ik_ok), tau_g)
 
 
 class PostureBatch:
@@ -198,7 +212,9 @@ class PostureBatch:
         pose, q = ca.SX.sym("pose", 6), ca.SX.sym("q", self.n)
         T, J = problem.f("fk")(pose, q), problem.f("jacobians")(pose, q)
         T, J = (list(v) if isinstance(v, (tuple, list)) else [v] for v in (T, J))
-        self._fn = ca.Function("posture_stack", [pose, q], [ca.vertcat(*[ca.vec(t) for t in T + J])])
+        self.gravity = "com" in problem.functions  # then also the COM (3) and the weights' torques (n)
+        extra = [problem.f("com")(pose, q), problem.f("gravity_torques")(pose, q)] if self.gravity else []
+        self._fn = ca.Function("posture_stack", [pose, q], [ca.vertcat(*[ca.vec(t) for t in T + J], *extra)])
         self._maps: dict = {}
 
     def __call__(self, poses, qs, ik_ok: bool = True) -> list[PostureData]:
@@ -211,11 +227,14 @@ class PostureBatch:
                 self._maps.clear()
             self._maps[N] = self._fn.map(N)
         out = np.array(self._maps[N](poses.T, qs.T)).T  # (N, 16 n_c + 6 n n_c)
-        k = 16 * self.n_c
+        k, kj = 16 * self.n_c, 16 * self.n_c + 6 * self.n * self.n_c
         T = out[:, :k].reshape(N, self.n_c, 4, 4).transpose(0, 1, 3, 2)  # undo the column-major vec
-        J = out[:, k:].reshape(N, self.n_c, self.n, 6).transpose(0, 1, 3, 2)
-        return [PostureData(poses[i].copy(), qs[i].copy(), poses[i, :3].copy(), T[i, :, :3, :3].copy(),
-                            T[i, :, :3, 3].copy(), J[i].copy(), self.tau_max, bool(ik_ok)) for i in range(N)]
+        J = out[:, k:kj].reshape(N, self.n_c, self.n, 6).transpose(0, 1, 3, 2)
+        cog = out[:, kj:kj + 3] if self.gravity else poses[:, :3]
+        tau_g = out[:, kj + 3:] if self.gravity else [None] * N
+        return [PostureData(poses[i].copy(), qs[i].copy(), cog[i].copy(), T[i, :, :3, :3].copy(),
+                            T[i, :, :3, 3].copy(), J[i].copy(), self.tau_max, bool(ik_ok),
+                            None if tau_g[i] is None else tau_g[i].copy()) for i in range(N)]
 
 
 def posture_at_design(problem, design) -> PostureData:
@@ -231,8 +250,10 @@ def skew(v) -> np.ndarray:
 
 
 def torques_of(data: PostureData, W) -> np.ndarray:
-    """Joint torques [Nm] (n_joints,) of world wrenches W (6, n_c): tau = sum_c J_c^T w_c."""
-    return data.JT @ np.asarray(W, float).T.ravel()
+    """Joint torques [Nm] (n_joints,) of world wrenches W (6, n_c): tau = sum_c J_c^T w_c
+    (+ the weights' torques under gravity)."""
+    tau = data.JT @ np.asarray(W, float).T.ravel()
+    return tau if data.tau_gravity_Nm is None else tau + data.tau_gravity_Nm
 
 
 def net_wrench(data: PostureData, W, weight_N: float) -> tuple[np.ndarray, np.ndarray]:

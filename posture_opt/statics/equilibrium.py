@@ -21,7 +21,8 @@ Jacobian transposes, the program at a posture is::
 Parameters (set per posture, DPP, so cvxpy canonicalizes once), per contact c and only
 its non-zero blocks: R_c (the force rows of G E), M_c = [skew(p_c - p_cog) R_c, R_c] (moment
 rows: the lever arm), B_c = diag(1/tau_max) J_c[:, chain_c]^T blockdiag(R_c, R_c) (the J^T
-block over the joints of c's own chain), c_c = -d^T R_c (pushing contacts); and mg, P; all
+block over the joints of c's own chain), c_c = -d^T R_c (pushing contacts); under gravity
+diag(1/tau_max) tau_gravity (the weights' torque ratios, added to tau/tau_max); and mg, P; all
 packed into one parameter vector theta (one value assignment per posture). The cone rows are
 constants in the local frames; every |a| <= b is the two rows -b <= a <= b (no auxiliary
 variables: the largest-push LP has 18 variables, 6 equalities, 68 inequalities). The bracketed
@@ -133,6 +134,8 @@ class ContactProgram:
             block(("B", i), (len(c.chain), sl.stop - sl.start))
             if c.pushes:
                 block(("c", i), (3,))
+        if spec.gravity:
+            block("gravity", (n_joints,))
         block("weight", ())
         block("push", ())
         self.theta = cp.Parameter(n_theta, name="theta")
@@ -155,6 +158,8 @@ class ContactProgram:
             S = np.zeros((n_joints, len(c.chain)))
             S[list(c.chain), range(len(c.chain))] = 1.0
             ratio = ratio + S @ (B @ xc)
+        if spec.gravity:  # the weights' torques: a constant of the posture in tau / tau_max
+            ratio = ratio + par("gravity")
         push = sum(self.c[i] @ xs[i][:3] for i in self.c)
         self.ratio, self.push_expr = ratio, push  # tau_i / tau_max_i and P, as expressions of x
 
@@ -235,6 +240,8 @@ class ContactProgram:
             parts += [Rk.reshape(N, -1), lever.reshape(N, -1), (B * inv_tau[chain, None]).reshape(N, -1)]
             if k in self.c:
                 parts.append(-np.einsum("i,nij->nj", self.spec.push_direction, Rk))
+        if self.spec.gravity:
+            parts.append(np.stack([d.tau_gravity_Nm for d in datas]) * inv_tau)
         parts.append(np.tile([float(weight_N), float(push_N if push_N is not None else 0.0)], (N, 1)))
         theta = np.concatenate(parts, axis=1)
         assert theta.shape[1] == self.theta.size, "theta layout out of step with _layout"
@@ -353,6 +360,8 @@ class Statics:
                 W[:, 3:, k] = np.einsum("mij,mj->mi", R[:, k], X[:, sl.start + 3:sl.stop])
         J = np.stack([datas[i].J_c for i in ok])  # (M, n_c, 6, n)
         tau = np.einsum("mkij,mik->mj", J, W)
+        if self.spec.gravity:
+            tau = tau + np.stack([datas[i].tau_gravity_Nm for i in ok])
         ratio = np.abs(tau) / np.stack([datas[i].tau_max_Nm for i in ok])
         pushes = [k for k, c in enumerate(self.spec.contacts) if c.pushes]
         push = -W[:, :3, pushes].sum(axis=2) @ self.spec.push_direction

@@ -66,10 +66,16 @@ UPDATE_SETTINGS = {"presolve_enable": False, "input_sparse_dropzeros": False, "v
 
 
 def posture_input_names(spec) -> list[str]:
-    """The names of the posture data inputs, in :func:`posture_symbols`' order (x aside)."""
+    """The names of the posture data inputs, in :func:`posture_symbols`' order (x aside), then
+    under gravity (spec.gravity) ``tau_gravity_Nm`` (:func:`gravity_symbol`)."""
     names = [c.name for c in spec.contacts]
     return ([f"T_world_{m}" for m in names] + ["p_cog"] + [f"J_{m}" for m in names]
-            + ["tau_max_Nm", "weight_N", "push_N"])
+            + ["tau_max_Nm", "weight_N", "push_N"] + (["tau_gravity_Nm"] if spec.gravity else []))
+
+
+def gravity_symbol(spec, n_joints: int) -> list:
+    """[tau_gravity_Nm (n,)] under gravity (the weights' torques, the last posture input), else []."""
+    return [ca.SX.sym("tau_gravity_Nm", n_joints)] if spec.gravity else []
 
 
 def posture_symbols(spec, n_joints: int):
@@ -94,8 +100,9 @@ def lp_function(spec: StaticsSpec, n_joints: int, objective: str, drop=frozenset
     t = ca.SX.sym("t") if objective == "max_ratio" else ca.SX(0, 1)
     z = ca.vertcat(x, t)
 
+    tg = gravity_symbol(spec, n_joints)
     rows = statics_rows(spec, T, p_cog, x, weight)
-    ratio = torque_ratio_rows(spec, J, rows.W_world, tau_max, n_joints)
+    ratio = torque_ratio_rows(spec, J, rows.W_world, tau_max, n_joints, *tg)
     eq = [rows.equalities[:3]]
     if "balance" not in drop:
         eq.append(rows.equalities[3:])
@@ -120,7 +127,7 @@ def lp_function(spec: StaticsSpec, n_joints: int, objective: str, drop=frozenset
     c = {"max_push": lambda: -ca.jacobian(rows.push_N, z).T, "feasibility": lambda: ca.SX.zeros(z.shape[0]),
          "max_ratio": lambda: ca.jacobian(t, z).T}[objective]()
     c = ca.densify(ca.SX(c))
-    inputs = [*T, p_cog, *J, tau_max, weight, push]
+    inputs = [*T, p_cog, *J, tau_max, weight, push, *tg]
     fn = ca.Function(f"statics_lp_{objective}", inputs, [c, A.nz[:], ca.densify(b)],
                      posture_input_names(spec), ["c", "A_nz", "b"])
     pattern = (np.array(A.sparsity().colind(), np.int64), np.array(A.sparsity().row(), np.int64), A.shape)
@@ -177,6 +184,8 @@ class StaticsLP:
         args = [T[:, k].transpose(0, 2, 1) for k in range(n_c)] + [np.stack([d.p_cog_m for d in datas])]
         args += [J[:, k].transpose(0, 2, 1) for k in range(n_c)] + [np.stack([d.tau_max_Nm for d in datas])]
         args += [np.full(N, float(weight_N)), np.full(N, 0.0 if push_N is None else float(push_N))]
+        if self.spec.gravity:
+            args.append(np.stack([d.tau_gravity_Nm for d in datas]))
         args = [np.ascontiguousarray(a, dtype=float) for a in args]
         f, buf, evaluate = self._mapped(N)
         if buf is None:  # the ordinary call: the same numbers, through DM conversions

@@ -107,8 +107,9 @@ def statics_rows(spec: StaticsSpec, T_world_c, p_cog, x, weight_N) -> StaticsRow
                        tuple(families), tuple(cones))
 
 
-def torque_ratio_rows(spec: StaticsSpec, J_c, W_world, tau_max_Nm, n_joints: int) -> ca.SX:
-    """tau_i / tau_max_i (n_joints,) of the world wrenches W_world (6, n_c): tau = sum_c J_c^T w_c,
+def torque_ratio_rows(spec: StaticsSpec, J_c, W_world, tau_max_Nm, n_joints: int, tau_gravity_Nm=None) -> ca.SX:
+    """tau_i / tau_max_i (n_joints,) of the world wrenches W_world (6, n_c): tau = sum_c J_c^T w_c
+    (+ tau_gravity_Nm (n,), the weights' torques, when given),
     the sum of problem.f('torque_map'), from the contact Jacobians J_c (list of 6 x n_joints) of
     a posture. Only the columns of c's own chain enter: the others are zero (a contact moves
     only the joints between it and the base), and leaving them out keeps them out of the
@@ -120,6 +121,8 @@ def torque_ratio_rows(spec: StaticsSpec, J_c, W_world, tau_max_Nm, n_joints: int
         part = ca.mtimes(J[:, chain].T, W_world[:, k])
         for r, j in enumerate(chain):
             tau[j] += part[r]
+    if tau_gravity_Nm is not None:
+        tau = tau + ca.vec(ca.SX(tau_gravity_Nm))
     return tau / ca.vec(ca.SX(tau_max_Nm))
 
 

@@ -1,7 +1,8 @@
 """Where a statics analysis takes its settings from: the caller (command line), the problem
 file's ``statics:`` block, then the fallbacks, in that order:
 
-    weight mg [N]   given | statics.weight_N | the vertical load the fixed contact forces carry
+    weight mg [N]   given | under gravity the robot's M |g| (at its whole-body COM) |
+                    statics.weight_N | the vertical load the fixed contact forces carry
                     (360 N in the paper's files: both soles' f_z), when they carry one and
                     cancel horizontally | InputError
     push P [N]      given | statics.push.force_N | forces: fixed -> the push of the fixed palm
@@ -31,6 +32,7 @@ GIVEN, FILE = "command line", "problem file"
 FIXED_LOAD = "carried by the fixed contact forces"  # statics_summary's key value: keep the wording
 FIXED_PUSH = "the fixed palm forces"
 DEFAULT = "default"
+GRAVITY = "the robot's mass under gravity"
 
 
 @dataclass(frozen=True)
@@ -83,7 +85,11 @@ def resolve_statics(problem, weight_N=None, push_N=None, push_direction=None, co
     The direction is normalized; a zero-length or non-finite one, a non-positive weight and a
     missing weight are InputErrors."""
     block = problem.statics
-    weight, ws = _pick(weight_N, None if block is None else block.weight_N, None)
+    if getattr(problem, "gravity_mps2", None) is not None:  # the robot's weight, at its whole-body COM
+        weight, ws = _pick(weight_N, problem.weight_N, None, GRAVITY)
+        ws = GRAVITY if ws == FILE else ws
+    else:
+        weight, ws = _pick(weight_N, None if block is None else block.weight_N, None)
     if weight is None:
         weight, ws = fixed_vertical_load(problem), FIXED_LOAD
     if weight is None:
