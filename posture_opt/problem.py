@@ -352,7 +352,17 @@ class PostureProblem:
         """The statics program's values in an evaluate output (design.py's fill), then every other
         objective at its answer's torques (objectives_of_tau)."""
         out = self._push_objective().fill(out, ok, q)
-        if "objectives" in out and len(self.objectives) > 1:
+        from . import push_tradeoff
+
+        if "objectives" in out and push_tradeoff.applies(self):  # the others at the largest push (push_tradeoff.py)
+            obj = np.atleast_2d(out["objective"])[:, 0]
+            q_at = np.atleast_2d(out["q"] if q is None else q)
+            vals = np.full((obj.size, len(self.objectives)), np.nan)
+            fin = np.isfinite(obj)
+            if fin.any():
+                vals[fin] = push_tradeoff.tradeoff(self).values(np.atleast_2d(out["pose"])[fin], q_at[fin], obj[fin])
+            out["objectives"] = vals
+        elif "objectives" in out and len(self.objectives) > 1:
             tau = np.atleast_2d(out["tau_Nm"])
             vals = np.full((tau.shape[0], len(self.objectives)), np.nan)
             fin = np.all(np.isfinite(tau), axis=1)

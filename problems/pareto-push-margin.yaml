@@ -1,11 +1,15 @@
-# Pareto (issue 11): the largest push against the least remaining torque, over the body pose.
-# push-max's robot, contacts, bounds and statics; the second objective is the minimum remaining
-# torque min_i (tau_max_i - |tau_i|) [Nm] of the wrenches that give the largest push.
+# Pareto (issue 11): the push a posture holds against the torque margin it keeps while holding it.
+# push-max's robot, contacts, bounds and statics. A point is a posture theta holding a push P in
+# [0, F*(theta)] (F* its largest push); objective 1 is P [N], objective 2 the largest minimum
+# remaining torque min_i (tau_max_i - |tau_i|) [Nm] of wrenches that balance the weight and P
+# (one LP at (theta, P): posture_opt/push_tradeoff.py). A posture alone is taken at P = F*(theta).
 name: pareto-push-margin
 description: >-
-  Trade-off of the largest push along +x and the least remaining joint torque at it. Maximize the largest push along +x over the body pose (Px, Pz, Ry), contact wrenches from
-  equilibrium (weight 360 N, inscribed friction pyramids mu 0.6 soles / 0.5 palms, CoP in the
-  20 x 10 cm feet, sole torsion bounded), within the torque limits of Table 4.
+  Trade-off of the push along +x a posture holds and the torque margin it keeps while holding it. A point is a
+  body pose (Px, Pz, Ry) with a push P between 0 and its largest push; objective 1 is P, objective 2 the
+  largest minimum remaining joint torque of contact wrenches from equilibrium with that push (weight 360 N,
+  inscribed friction pyramids mu 0.6 soles / 0.5 palms, CoP in the 20 x 10 cm feet, sole torsion bounded),
+  within the torque limits of Table 4.
 robot: robots/humanoid18.yaml
 
 body_pose:
@@ -31,6 +35,6 @@ statics:
 
 objectives:
   - {kind: max_push_force, sense: maximize}   # the primary: single-objective solvers maximize it
-  - {kind: min_remaining_torque, sense: maximize}   # at the largest push's wrenches
+  - {kind: min_remaining_torque, sense: maximize}   # of the wrenches that balance the push P
 
 constraints: [torque_limits, ik_exists]

@@ -7,20 +7,22 @@ single-objective optima (IPOPT's multi-start on each objective alone, the eps-co
 anchors); the GA front's hypervolume within 2 % of the IPOPT front's (reference point: the worst
 value of each objective over both fronts).
 
-pareto-push-margin: the problem evaluates its second objective (the least remaining torque) at
-the wrenches of the largest push, a bilevel definition the statics NLP cannot state: its
-eps-constraint trades push for margin with the same wrenches, so beyond the flat top of the
-largest push (179.69 N) its points recompute to the top again or below the GA's. Those two
-checks are expected failures there (strict: they say when the definition or the NLP changes).
+pareto-push-margin is the push trade-off of posture_opt/push_tradeoff.py: a point is a posture
+holding a push P <= F*(theta), objectives (P, the most margin of wrenches balancing P). Its
+margin programs are checked against an independent computation: a bisection on the cvxpy
+distribution program's feasibility with the torque limits lowered by the margin.
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from posture_opt import push_tradeoff
 from posture_opt.backends import ipopt_eps, nsga2
 from posture_opt.backends.base import Profile
 from posture_opt.backends.registry import get_backend, load_profile
@@ -29,13 +31,10 @@ from posture_opt.report import pareto
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ("pareto-case1-case3", "pareto-push-margin")
-BILEVEL = pytest.mark.xfail(strict=True, reason="pareto-push-margin's second objective is at the largest push's "
-                            "wrenches: the eps-constraint NLP traces the same-wrench trade-off instead")
 
 
-def _cases(mark_push=False):
-    return [pytest.param(n, id=n, marks=BILEVEL if (mark_push and n == "pareto-push-margin") else ())
-            for n in PROBLEMS]
+def _cases():
+    return [pytest.param(n, id=n) for n in PROBLEMS]
 
 
 @pytest.fixture(scope="module")
@@ -89,9 +88,16 @@ def test_fronts_feasible_and_non_dominated(runs, name):
                       for e in r.extra["front"]])
         ev = p.evaluate_batch(D)
         assert p.violations(ev).feasible.all()
-        np.testing.assert_allclose(ev["objectives"], F, rtol=1e-6, atol=1e-6)  # IK vs IPOPT's q: same values
+        F_again = ev["objectives"]
+        if push_tradeoff.applies(p):  # each point at its own push level, at most the posture's largest push
+            P = np.array([e["push_N"] for e in r.extra["front"]])
+            assert np.all(P >= 0) and np.all(P <= ev["objectives"][:, 0] * (1 + 1e-9) + 1e-9)
+            F_again = push_tradeoff.at_push(p, D, ev["q"], P)
+        np.testing.assert_allclose(F_again, F, rtol=1e-6, atol=1e-6)  # IK vs IPOPT's q: same values
         assert np.all(np.diff(s[0] * F[:, 0]) <= 1e-12)  # sorted best first in the primary
-        assert r.objective_value == pytest.approx(F[0, 0], rel=1e-9)
+        # the Result's value is its design's own (a posture alone: at its largest push F* >= the point's P)
+        assert r.objective_value == pytest.approx(ev["objectives"][0, 0], rel=1e-6)
+        assert r.objective_value >= F[0, 0] * (1 - 1e-9) - 1e-9
 
 
 @pytest.mark.parametrize("name", _cases())
@@ -102,7 +108,7 @@ def test_primary_end_within_one_percent(runs, name):
         assert abs(_F(r)[:, 0].max() - A) <= 0.01 * abs(A)
 
 
-@pytest.mark.parametrize("name", _cases(mark_push=True))
+@pytest.mark.parametrize("name", _cases())
 def test_second_end_within_one_percent(runs, name):
     p, rg, re_ = runs[name]
     B = re_.extra["anchors"]["second"]["value"]
@@ -110,7 +116,7 @@ def test_second_end_within_one_percent(runs, name):
         assert abs(_F(r)[:, 1].max() - B) <= 0.01 * abs(B)
 
 
-@pytest.mark.parametrize("name", _cases(mark_push=True))
+@pytest.mark.parametrize("name", _cases())
 def test_hypervolumes_within_two_percent(runs, name):
     p, rg, re_ = runs[name]
     Fg, Fe = _F(rg), _F(re_)
@@ -142,3 +148,48 @@ def test_single_objective_problem():
     p = load_problem(ROOT / "problems/pareto-case1-case3.yaml")
     s = ipopt_eps.single_objective_problem(p, "min_remaining_torque")
     assert s.objective.name == "min_remaining_torque" and len(s.objectives) == 1
+
+
+def _margin_by_bisection(statics, data, weight_N, push_N, hi):
+    """The largest m < hi (hi below min tau_max) with wrenches balancing push_N within
+    |tau_i| <= tau_max_i - m (cvxpy's feasibility program, bisection to 1e-6 Nm): the trade-off's
+    margin, computed independently."""
+    lo = 0.0
+
+    def feasible(m):
+        d = dataclasses.replace(data, tau_max_Nm=data.tau_max_Nm - m)
+        return statics.solve(d, weight_N, push_N, "feasibility").status == "optimal"
+
+    assert feasible(lo)
+    if feasible(hi):  # the kind's bound min tau_max (a joint of the smallest limit unloaded)
+        return hi
+    while hi - lo > 1e-6:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if feasible(mid) else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def test_push_tradeoff_margin_against_bisection():
+    from posture_opt.statics.contacts import posture_data
+    from posture_opt.statics.equilibrium import Statics
+
+    p = load_problem(ROOT / "problems/pareto-push-margin.yaml")
+    assert push_tradeoff.applies(p)
+    assert not push_tradeoff.applies(load_problem(ROOT / "problems/pareto-case1-case3.yaml"))
+    po = p._push_objective()
+    cvx = Statics(po.spec, p.robot.n_joints, direct=False)  # cvxpy, not the Clarabel data path
+    D = np.array([p.design_from_file_units(v) for v in ([0.15, 0.6, 15.0], [0.09, 0.74, 1.3])])
+    ev = p.evaluate_batch(D)
+    for i in range(len(D)):
+        Fs = float(ev["objectives"][i, 0])
+        for share in (0.0, 0.6, 1.0):
+            P = share * Fs
+            got = push_tradeoff.at_push(p, D[i:i + 1], ev["q"][i:i + 1], [P])[0]
+            assert got[0] == P
+            data = posture_data(p, ev["pose"][i], ev["q"][i])
+            m = _margin_by_bisection(cvx, data, p.weight_N, P * (1 - 1e-9), float(p.torque_max_Nm.min()) - 1e-7)
+            assert got[1] == pytest.approx(m, abs=1e-5)
+        # a posture alone is taken at its largest push
+        assert ev["objectives"][i, 1] == pytest.approx(got[1], abs=1e-9)
+    # above the largest push the program is infeasible: no value
+    assert np.isnan(push_tradeoff.at_push(p, D[:1], ev["q"][:1], [ev["objectives"][0, 0] * 1.01])[0, 1])

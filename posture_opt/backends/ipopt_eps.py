@@ -20,6 +20,10 @@ compiled again. Other second kinds are refused with a ``failed`` Result naming t
                                                    largest margin with no push), less 1e-9 relative
     eps_j       evenly spaced between, j = 1..n_points
 
+After each point, when its recomputed F_2 already exceeds the next eps, the remaining eps values
+are spaced evenly again from that F_2 to eps_n (a flat top of the primary, where several eps give
+one point, then costs one solve, not several).
+
 Point 1 starts from A's (d, q, s); each next point from the previous answer: its primal x and
 IPOPT's multipliers, with IPOPT's warm-start options (resolve.py's WARM). A warm solve that ends
 neither converged nor feasible is repeated cold from the same x. Every point is recomputed by the
@@ -27,10 +31,16 @@ shared Functions (``evaluate_q`` at its (d, q): the problem's own ``objectives``
 the constraint layer); the front is the recomputed feasible points (A and B among them) that no
 other one dominates, sorted best first in the primary.
 
-Under forces: equilibrium the NLP's push and margin belong to the same wrenches, and the NLP may
-trade push for margin at one posture; the problem's ``objectives`` evaluate the margin at the
-wrenches of the largest push. A point where the recomputed push exceeds the NLP's by more than
-1e-6 relative is marked ``push_traded`` in ``extra["points"]``: there the two definitions differ.
+The push trade-off (forces: equilibrium, primary max_push_force: posture_opt/push_tradeoff.py).
+The NLP's variables are (d, q, wrenches) and its push P is the wrenches' own, so point j solves
+max P s.t. the wrenches balance P with |tau_i| <= tau_max_i - eps_j: a point (P, >= eps_j) of the
+trade-off set {(P, K_2(theta, P)) : 0 <= P <= F*(theta)}. It is recomputed at its push level
+P = min(P_nlp, F*(theta)) (F* by the LP: the min guards IPOPT's tolerance above it) as
+(P, K_2(theta, P)), K_2 by balanced.py's LP (>= the NLP's margin: the LP optimizes the wrenches
+at that push); the front entries carry ``push_N``. A is recomputed at its largest push F*(theta_A)
+(the margin of its lexicographic point), B at push 0 (the single-objective problem's push). For
+min_remaining_torque B is the kind's bound min_i tau_max_i when a joint of the smallest limit
+can be unloaded (the humanoid: 57.8 Nm), so no push keeps more margin than B.
 
 Status ``optimal`` only if every point (and both anchors) converged, else ``feasible``; certifies
 False (each point is a local optimum).
@@ -45,6 +55,7 @@ import numpy as np
 from pydantic import Field
 
 from . import ipopt
+from .. import push_tradeoff
 from .base import Profile, make_result, violation_at
 from .ipopt_push import build_push_nlp
 from .nsga2 import front_entries, front_tolerance, non_dominated, signs
@@ -95,6 +106,19 @@ def _nlp(problem, options, pfile):
                                                                                                         pfile)
 
 
+def _largest_push(problem, d, q) -> float:
+    """F*(theta) [N] at (d, q): the largest push, by the LP (statics/design.py)."""
+    return float(problem.evaluate_q(d, q)["objectives"][0])
+
+
+def _objectives(problem, d, q, push) -> np.ndarray:
+    """(k,) the objectives at (d, q): the problem's own, or (push None aside) the push trade-off's
+    (P, K_j(theta, P)) at the push level P (push_tradeoff.py)."""
+    if push is None:
+        return np.asarray(problem.evaluate_q(d, q)["objectives"], float).ravel()
+    return push_tradeoff.at_push(problem, d[None, :], q[None, :], [push])[0]
+
+
 def _failed(problem, profile, t0, seed, message):
     return make_result(problem, profile, design=None, status="failed", raw_status="not run", message=message,
                        wall_time_s=time.perf_counter() - t0, evaluations=0, seed=seed)
@@ -137,8 +161,10 @@ def solve(problem, profile: Profile, seed: int):
     n = (nlp.n_design, nlp.n_design + nlp.n_q)
     x = np.concatenate([rA.design, rA.q, np.array(nlp.extra_init(rA.design, rA.q)).ravel()])
     lam = None
+    trade = push_tradeoff.applies(problem)
     points, all_converged = [], rA.status == "optimal" and rB.status == "optimal"
-    for j, e in enumerate(eps):
+    for j in range(len(eps)):
+        e = eps[j]
         lbg, ubg = nlp.lbg.copy(), nlp.ubg.copy()
         bound = np.maximum(tmax - e, 0.0)
         lbg[rows], ubg[rows] = -bound, bound
@@ -163,26 +189,31 @@ def solve(problem, profile: Profile, seed: int):
         rec = {"eps": float(e), "raw_status": raw, "feasible": bool(v["feasible"]), "time_s": time.perf_counter() - t1,
                "nlp_primary": float(-np.array(sol["f"]).item()) * signs(problem)[0], "design": design_dict(problem, d)}
         if ok:
-            F = np.asarray(problem.evaluate_q(d, q)["objectives"], float).ravel()
+            push = min(rec["nlp_primary"], _largest_push(problem, d, q)) if trade else None
+            F = _objectives(problem, d, q, push)
             rec["objectives"] = F.tolist()
-            if problem.statics_objective:
-                rec["push_traded"] = bool(F[0] > rec["nlp_primary"] * (1 + 1e-6) + 1e-9)
+            if trade:
+                rec["push_N"] = push
             x, lam = xs, (np.array(sol["lam_x"]).ravel(), np.array(sol["lam_g"]).ravel())
-            rec["_dq"] = (d, q)
+            rec["_dqp"] = (d, q, push)
+            if j + 1 < len(eps) and F[1] > eps[j + 1]:  # the point already met the next eps: respace the rest
+                eps[j + 1:] = np.linspace(F[1], eps[-1], len(eps) - j)[1:]
         points.append(rec)
-    # the anchors join the candidates: A's primary optimum, B's design under the problem's objectives
-    cands = [(rA.design, rA.q)] + [p.pop("_dq") for p in points if "_dq" in p]
+    # the anchors join the candidates: A's primary optimum (at its largest push), B's design (at no push)
+    cands = [(rA.design, rA.q, _largest_push(problem, rA.design, rA.q) if trade else None)]
+    cands += [p.pop("_dqp") for p in points if "_dqp" in p]
     evB = problem.evaluate(rB.design)
     if problem.violations(evB).feasible[0]:
-        cands.append((rB.design, evB["q"]))
-    F = np.array([np.asarray(problem.evaluate_q(d, q)["objectives"], float).ravel() for d, q in cands])
-    D = np.array([d for d, _ in cands])
-    Q = np.array([q for _, q in cands])
+        cands.append((rB.design, evB["q"], 0.0 if trade else None))
+    F = np.array([_objectives(problem, d, q, push) for d, q, push in cands])
+    D = np.array([d for d, _, _ in cands])
+    Q = np.array([q for _, q, _ in cands])
+    P = np.array([np.nan if push is None else push for _, _, push in cands])
     fin = np.all(np.isfinite(F), axis=1)
-    D, Q, F = D[fin], Q[fin], F[fin]
+    D, Q, F, P = D[fin], Q[fin], F[fin], P[fin]
     keep = non_dominated(F * signs(problem), front_tolerance(F))
-    D, Q, F = D[keep], Q[keep], F[keep]
-    front = front_entries(problem, D, F)
+    D, Q, F, P = D[keep], Q[keep], F[keep], P[keep]
+    front = front_entries(problem, D, F, P if trade else None)
     best = int(np.argmax(signs(problem)[0] * F[:, 0]))
     extra = {"front": front, "objectives": [o.name for o in objs], "points": points,
              "anchors": {"primary": {"solver_status": rA.status, "objectives": [float(v) for v in

@@ -24,6 +24,14 @@ evaluations = N (G + 1). DEAP's operators draw from the global ``random``, seede
 seed_state(seed) for the run and given back afterwards (ga.py), so a seed reproduces the run
 bit for bit.
 
+The push trade-off (posture_opt/push_tradeoff.py: forces: equilibrium, the primary
+max_push_force, torque kinds after it). The genome carries one more gene, the push share s in
+[0, 1]: the individual is the posture x holding the push P = s F*(x), F*(x) its largest push, and
+its objectives are (P, K_2(x, P), ...) (each K_j optimized over the wrenches that balance P), so
+that the population spreads over the trade-off set of (posture, push level) and not over the
+postures' largest pushes alone. Feasibility is the posture's (its constraint layer verdict, F* a
+number >= 0) and the K_j programs solved; the front entries carry ``push_N``.
+
 The Result: ``extra["front"]`` the final population's feasible non-dominated individuals
 (duplicates dropped), each {design (file units), objectives (k values, recomputed by the
 shared Functions)}, sorted best first in the primary objective; ``design`` the front point best
@@ -39,6 +47,7 @@ import numpy as np
 from deap import base, tools
 from pydantic import ConfigDict, Field, model_validator
 
+from .. import push_tradeoff
 from ..config.validate import Strict
 from ..summary import design_dict
 from .base import make_result
@@ -144,17 +153,31 @@ def front_tolerance(G: np.ndarray, share: float = 1e-6) -> np.ndarray:
     return share * np.maximum(span, np.abs(G).max(axis=0, initial=0.0) * 1e-3)
 
 
-def front_entries(problem, designs: np.ndarray, objectives: np.ndarray) -> list[dict]:
-    """The front's points as Result.extra["front"] entries, sorted best first in the primary."""
+def front_entries(problem, designs: np.ndarray, objectives: np.ndarray, push_N=None) -> list[dict]:
+    """The front's points as Result.extra["front"] entries, sorted best first in the primary; a push
+    trade-off's entries (push_tradeoff.py) also carry the push level ``push_N`` [N] they hold."""
     order = np.argsort(-signs(problem)[0] * objectives[:, 0], kind="stable")
-    return [{"design": design_dict(problem, designs[i]), "objectives": [float(v) for v in objectives[i]]}
-            for i in order]
+    out = [{"design": design_dict(problem, designs[i]), "objectives": [float(v) for v in objectives[i]]}
+           for i in order]
+    if push_N is not None:
+        for e, i in zip(out, order):
+            e["push_N"] = float(push_N[i])
+    return out
+
+
+def push_levels(problem, out: dict, share) -> np.ndarray:
+    """(N,) the push levels P = s F*(theta) [N] of the shares s (N,) at an evaluate_batch output
+    (NaN where F* is not a number or negative)."""
+    Fs = np.asarray(out["objectives"], float)[:, 0]
+    return np.where(np.isfinite(Fs) & (Fs >= 0), np.asarray(share, float) * Fs, np.nan)
 
 
 class _Run:
     def __init__(self, problem, options):
         self.problem, self.options = problem, options
         self.sign = signs(problem)
+        self.push = push_tradeoff.applies(problem)  # the genome carries the push share s (a last gene)
+        self.n_genes = problem.n_design + (1 if self.push else 0)
         self.fit_cls = _fitness_class(len(problem.objectives))
         self.lo, self.span = problem.lower, problem.upper - problem.lower
         self.evaluations = 0
@@ -165,18 +188,32 @@ class _Run:
 
     def evaluate(self, pop):
         """ONE evaluate_batch call for the whole list; sets every fitness."""
-        D = self.lo + np.array(pop, float) * self.span
-        out = self.problem.evaluate_batch(D)
+        out, F = self.objectives(np.array(pop, float))
         v = self.problem.violations(out)
         ok = v.feasible
         V = np.add(*v.penalty_parts())
-        G = np.asarray(out["objectives"], float) * self.sign
+        G = F * self.sign
         ok = ok & np.all(np.isfinite(G), axis=1)
         for ind, g, f, viol in zip(pop, G, ok, V):
             ind.fitness.values = tuple(g) if f else (-float(viol),) * len(self.sign)
             ind.fitness.feasible, ind.fitness.violation = bool(f), (0.0 if f else float(viol))
         self.evaluations += len(pop)
         self.tally.add(out)
+
+    def objectives(self, Y):
+        """(evaluate_batch output, F (N, k)) of genomes Y (N, n_genes): the problem's objectives, or
+        under a push trade-off (P, K_j(theta, P)) at P = s F*(theta), s the last gene."""
+        n = self.problem.n_design
+        out = self.problem.evaluate_batch(self.lo + Y[:, :n] * self.span)
+        if not self.push:
+            return out, np.asarray(out["objectives"], float)
+        P = push_levels(self.problem, out, Y[:, n])
+        F = np.full((len(Y), len(self.sign)), np.nan)
+        fin = np.isfinite(P)
+        if fin.any():
+            F[fin] = push_tradeoff.tradeoff(self.problem).values(out["pose"][fin], out["q"][fin], P[fin])
+        out["push_N"] = P
+        return out, F
 
     def record(self, pop, gen, evals):
         feas = [ind for ind in pop if ind.fitness.feasible]
@@ -202,7 +239,7 @@ def _clone(ind: Individual, fit_cls) -> Individual:
 
 def _generations(problem, options, run: _Run, rng) -> list:
     tb = _toolbox(options)
-    N, n = options.population, problem.n_design
+    N, n = options.population, run.n_genes
     pop = [Individual([rng.random() for _ in range(n)], run.fit_cls) for _ in range(N)]
     run.evaluate(pop)
     pop = tb.select(pop, N)  # assigns the crowding distances selTournamentDCD reads
@@ -246,13 +283,14 @@ def solve(problem, profile, seed):
                            message="; ".join(parts) or "no feasible individual", wall_time_s=wall,
                            evaluations=run.evaluations, seed=seed, interrupted=interrupted, history=history)
     Y = np.unique(np.array(feas, float), axis=0)
-    D = run.lo + Y * run.span
-    out = problem.evaluate_batch(D)  # the front recomputed by the shared Functions
-    ok = problem.violations(out).feasible
-    D, F = D[ok], np.asarray(out["objectives"], float)[ok]
+    D = run.lo + Y[:, :problem.n_design] * run.span
+    out, F = run.objectives(Y)  # the front recomputed by the shared Functions
+    ok = problem.violations(out).feasible & np.all(np.isfinite(F), axis=1)
+    P = out["push_N"][ok] if run.push else None
+    D, F = D[ok], F[ok]
     keep = non_dominated(F * run.sign, front_tolerance(F))
     D, F = D[keep], F[keep]
-    front = front_entries(problem, D, F)
+    front = front_entries(problem, D, F, None if P is None else P[keep])
     best = int(np.argmax(run.sign[0] * F[:, 0]))
     extra = {"front": front, "objectives": [o.name for o in problem.objectives],
              "population": opts.population, "generations": opts.generations}
@@ -263,4 +301,5 @@ def solve(problem, profile, seed):
                        extra=extra)
 
 
-__all__ = ["Options", "solve", "available", "non_dominated", "front_tolerance", "front_entries", "signs"]
+__all__ = ["Options", "solve", "available", "non_dominated", "front_tolerance", "front_entries", "signs",
+           "push_levels"]

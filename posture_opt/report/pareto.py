@@ -19,11 +19,19 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from .. import push_tradeoff
 from .doc import Figure as FigureBlock
 from .doc import Heading, Para, Table
 from .figures import save
 
 PARETO_BACKENDS = ("nsga2", "ipopt_eps")
+TRADEOFF_TEXT = ("What is traded (posture_opt/push_tradeoff.py): a point is a posture θ holding a push P between 0 and "
+                 "its largest push F*(θ); objective 1 is P [N], objective 2 is {o2} of the contact wrenches that "
+                 "optimize it among those balancing the weight and the push P (friction, CoP, torsion and the torque "
+                 "limits; one LP at (θ, P)). NSGA-II carries the push share P / F*(θ) as a fourth gene; the "
+                 "epsilon-constraint maximizes P over posture, joint angles and wrenches with |τ_i| ≤ τmax_i − ε, "
+                 "each point recomputed by the LP at its push. A posture alone (the summary above, the single-"
+                 "objective solvers) is taken at its largest push.")
 MARKERS = {"nsga2": "o", "ipopt_eps": "s"}
 
 
@@ -117,6 +125,7 @@ def blocks(c, folder) -> list:
     """The Pareto section's blocks (figures saved into folder)."""
     p = c.problem
     fr = fronts(c)
+    trade = push_tradeoff.applies(p)
     out = [Heading("Pareto fronts")]
     if not fr:
         return out + [Para("No solver returned a front (the Pareto profiles are solvers/nsga2.yaml and "
@@ -126,6 +135,8 @@ def blocks(c, folder) -> list:
     ref = reference_point(p, [F for _, F in fr])
     hv = [hypervolume(p, F, ref) for _, F in fr]
     unit = f"{o1.unit}·{o2.unit}"
+    if trade:
+        out.append(Para(TRADEOFF_TEXT.format(o2=o2.name)))
     out.append(Para(f"Objective 1 ({o1.sense} {o1.name}, the primary) against objective 2 ({o2.sense} {o2.name}). "
                     "Every point is a feasible posture, recomputed by the problem's shared Functions, that no other "
                     "point of its front dominates. Hypervolume: the area dominated by a front with respect to the "
@@ -146,22 +157,10 @@ def blocks(c, folder) -> list:
         out.append(Para(f"Single-objective optima (IPOPT's multi-start, solved by the epsilon-constraint profile "
                         f"as its anchors): {o1.name} = {A[0]:.6g} alone (where {o2.name} = {A[1]:.6g}); {o2.name} = "
                         f"{B['value']:.6g} alone, on the problem file with {o2.name} its one objective"
-                        + (" and no push (statics.push.force_N 0: under forces: equilibrium the file's "
-                           "second objective is evaluated at the largest push's wrenches, which no single-objective "
-                           "problem states)" if p.statics_objective else "")
+                        + (" and no push (statics.push.force_N 0; the bound min τmax of the kind when it equals "
+                           f"{min(p.torque_max_Nm):.6g} Nm: no push keeps more)" if trade else "")
                         + ". Front end points: " + "; ".join(f"`{s}` best {o1.name} {v:.6g}" for s, v in best1) + "; "
                         + "; ".join(f"`{s}` best {o2.name} {v:.6g}" for s, v in best2) + "."))
-    for r, _ in fr:
-        pts = (r.extra or {}).get("points") or []
-        traded = [pt for pt in pts if pt.get("push_traded")]
-        if traded:
-            out.append(Para(f"**The epsilon-constraint does not trace this problem's front beyond the flat top of the "
-                            f"primary.** In {len(traded)} of `{r.solver}`'s {len(pts)} points the NLP met the margin "
-                            "by pushing less than the posture allows (the push and the margin of the same wrenches), "
-                            f"while the problem evaluates {o2.name} at the wrenches of the largest push; recomputed, "
-                            "those postures push more with less margin, and most are dominated. The problem's "
-                            "definition is bilevel (the largest push's wrenches inside the margin), which the statics "
-                            "NLP does not state; the GA, which evaluates the problem's own objectives, traces it."))
     f = front_figure(c, fr, anc)
     save(f, folder, "figures/pareto_front")
     out.append(FigureBlock("figures/pareto_front", f"{o1.name} against {o2.name}: each solver's front, the primary's "

@@ -48,6 +48,17 @@ from .rows import local_slices
 NO_BALANCE_VIOLATION = 1.0
 
 
+def world_wrenches(spec, slices, datas, X) -> np.ndarray:
+    """(M, 6, n_c) world wrenches of local ones X (M, n_x): w_c = blockdiag(R_c, R_c) x_c."""
+    R = np.stack([d.R_world_c for d in datas])
+    W = np.zeros((len(datas), 6, len(spec.contacts)))
+    for k, sl in enumerate(slices):
+        W[:, :3, k] = np.einsum("mij,mj->mi", R[:, k], X[:, sl.start:sl.start + 3])
+        if sl.stop - sl.start == 6:
+            W[:, 3:, k] = np.einsum("mij,mj->mi", R[:, k], X[:, sl.start + 3:sl.stop])
+    return W
+
+
 class PushObjective:
     """The largest-push evaluator of one problem (built once, cached by the problem).
 
@@ -172,14 +183,7 @@ class BalancedObjective(PushObjective):
         return out
 
     def _world(self, datas, X) -> np.ndarray:
-        """(M, 6, n_c) world wrenches of local ones X (M, n_x): w_c = blockdiag(R_c, R_c) x_c."""
-        R = np.stack([d.R_world_c for d in datas])
-        W = np.zeros((len(datas), 6, len(self.spec.contacts)))
-        for k, sl in enumerate(self.slices):
-            W[:, :3, k] = np.einsum("mij,mj->mi", R[:, k], X[:, sl.start:sl.start + 3])
-            if sl.stop - sl.start == 6:
-                W[:, 3:, k] = np.einsum("mij,mj->mi", R[:, k], X[:, sl.start + 3:sl.stop])
-        return W
+        return world_wrenches(self.spec, self.slices, datas, X)
 
     def _F(self, tau) -> np.ndarray:
         """F (M,) of torques (M, n): the kind's exact expression, one mapped call."""
@@ -191,4 +195,4 @@ class BalancedObjective(PushObjective):
         return np.array(self._objective_maps[M](tau.T)).ravel()
 
 
-__all__ = ["PushObjective", "BalancedObjective", "NO_BALANCE_VIOLATION"]
+__all__ = ["PushObjective", "BalancedObjective", "NO_BALANCE_VIOLATION", "world_wrenches"]
