@@ -128,10 +128,24 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
                           objective, tuple(spec.constraints), spec.reference, shared["functions"], spec.forces,
                           statics, groups, float(spec.tolerance), params, values_p, raw, shared,
                           objectives=objectives or ((objective,) if objective is not None else ()),
-                          gravity_mps2=gravity)
+                          gravity_mps2=gravity, tie_break=_tie_break(doc, spec, objectives))
     if prob.statics_objective:
         prob._push_objective()  # builds the statics program now: its InputErrors belong to loading
     return prob
+
+
+def _tie_break(doc, spec, objectives):
+    """The tie_break block (posture_opt/tiebreak.py): a single objective's secondary, or None."""
+    if spec.tie_break is None:
+        return None
+    from .tiebreak import TieBreak
+
+    if objectives:
+        raise doc.error(("tie_break",), "a tie-break of a single objective (no objectives: list; a Pareto problem "
+                        "has its front, not one optimum)", f"objectives: {', '.join(o.name for o in objectives)}")
+    if spec.objective is None:
+        raise doc.error(("tie_break",), "an objective: to break ties of", "no objective")
+    return TieBreak(spec.tie_break.kind, float(spec.tie_break.tolerance))
 
 
 def _objective(doc, o, where: tuple) -> Objective:

@@ -116,6 +116,7 @@ class PostureProblem:
     _cache: dict = field(default_factory=dict, repr=False, compare=False)  # per-values: statics, bound Functions
     objectives: tuple = ()  # Objective of every objective (a Pareto problem: 2 or 3; else the one objective)
     gravity_mps2: tuple | None = None  # (3,) world gravity [m/s^2] in the torques, or None (model/gravity.py)
+    tie_break: object = None  # tiebreak.TieBreak: the secondary objective within the optimal set, or None
 
     def __getstate__(self):
         # compiled solvers and per-value caches stay in their process (pickled to a worker, a

@@ -35,7 +35,12 @@ def run_profile(problem, profile: Profile, seed: int | None = None) -> Result:
     t0 = time.perf_counter()
     try:
         result = backend.solve(problem, profile, seed)
-        return replace(result, certified=bool(backend.certifies and result.status == "optimal"))
+        result = replace(result, certified=bool(backend.certifies and result.status == "optimal"))
+        if getattr(problem, "tie_break", None) is not None:  # the same second stage after every backend
+            from .tiebreak import apply
+
+            result = apply(problem, result)
+        return result
     except (InputError, KeyboardInterrupt):
         raise
     except Exception as exc:  # a backend bug or a numerical breakdown: reported, not a traceback

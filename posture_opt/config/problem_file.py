@@ -119,6 +119,14 @@ class ObjectiveSpec(Strict):
     sense: Literal["minimize", "maximize"] | None = None
 
 
+class TieBreakSpec(Strict):
+    """A secondary objective among the designs within ``tolerance`` (the objective's unit) of the
+    optimum (posture_opt/tiebreak.py)."""
+
+    kind: Literal["upright", "least_motion"]
+    tolerance: Number = Field(gt=0, le=1e6)
+
+
 class ReferenceSpec(Strict):
     """Published numbers, for comparison only; never used by a solver."""
 
@@ -180,4 +188,5 @@ class ProblemFile(Strict):
     # m and rad for closure, rad for joint limits, torque ratios, reach margin, the statics
     # violation) at or below it is met (posture_opt/constraints.py)
     tolerance: Number = Field(1e-8, gt=0, le=1e-3)
+    tie_break: TieBreakSpec | None = None
     reference: ReferenceSpec | None = None

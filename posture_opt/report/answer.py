@@ -70,6 +70,9 @@ def ratio_words(problem, tau_Nm, what: str) -> str:
 def set_words(c, optimum_set: dict | None) -> str:
     """The extent of the optimal set, or that it is one posture; '' when nothing says."""
     p = c.problem
+    tb = tie_break_words(c)
+    if tb:
+        return tb
     os_ = optimum_set or {}
     if "variable" in os_:
         v = next(v for v in p.design if v.name == os_["variable"])
@@ -94,6 +97,25 @@ def set_words(c, optimum_set: dict | None) -> str:
         within = f" within {nb.qty(near.get('tolerance'), p.objective.unit, digits=3)} of F*"
         return _spread_words(p, near, f"{near['count']} IPOPT starts that ended{within}")
     return ""
+
+
+def tie_break_words(c) -> str:
+    """A tie-break problem's optimal set (posture_opt/tiebreak.py): its extent over the sample and
+    the solvers' answers, and what chose among it; '' without a tie-break."""
+    p = c.problem
+    infos = [(r, r.extra["tie_break"]) for r in c.results if r.found and "tie_break" in (r.extra or {})]
+    if getattr(p, "tie_break", None) is None or not infos:
+        return ""
+    r, tb = max(infos, key=lambda x: x[1]["optimal_set"]["count"])
+    lo = {k: min(i["optimal_set"]["min"][k] for _, i in infos) for k in tb["optimal_set"]["min"]}
+    hi = {k: max(i["optimal_set"]["max"][k] for _, i in infos) for k in tb["optimal_set"]["max"]}
+    within = nb.qty(tb["tolerance"], p.objective.unit, digits=3)
+    span = _spread_words(p, {"min": lo, "max": hi}, f"the postures within {within} of F*")
+    chosen = [f"`{x.solver}` {nb.sig(i['chosen']['secondary'], 4)} deg (its own answer "
+              f"{nb.sig(i['own']['secondary'], 4)} deg)" for x, i in infos]
+    return (span + f" ({tb['optimal_set']['count']} of a {tb['optimal_set']['sample_size']}-design Sobol sample of "
+            f"the box, and the answers); the tie-break `{tb['kind']}` picks {tb['description']} within it after every "
+            "solver (a Sobol-sample start, then COBYLA): " + "; ".join(chosen))
 
 
 def _spread_words(p, br: dict, who: str) -> str:
@@ -207,7 +229,9 @@ def answer_blocks(c, optimum_set: dict | None = None) -> list:
               f"({objective_words(p)}) against {F_text(p, c.F_initial)} at the initial posture.")
     items = [f"**Binding:** {binding_words(c, optimum_set)}.",
              f"**How sure:** {sure_words(c)}."]
-    if s:
+    if s and getattr(p, "tie_break", None) is not None:  # the set and its choice first
+        items.insert(0, f"**Optimal set:** {s}.")
+    elif s:
         items.append(f"**Optimal set:** {s}.")
     s = statics_words(c)
     if s:

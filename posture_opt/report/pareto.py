@@ -28,7 +28,7 @@ PARETO_BACKENDS = ("nsga2", "ipopt_eps")
 TRADEOFF_TEXT = ("What is traded (posture_opt/push_tradeoff.py): a point is a posture θ holding a push P between 0 and "
                  "its largest push F*(θ); objective 1 is P [N], objective 2 is {o2} of the contact wrenches that "
                  "optimize it among those balancing the weight and the push P (friction, CoP, torsion and the torque "
-                 "limits; one LP at (θ, P)). NSGA-II carries the push share P / F*(θ) as a fourth gene; the "
+                 "limits; one LP at (θ, P)). NSGA-II carries the push share P / F*(θ) as one more gene; the "
                  "epsilon-constraint maximizes P over posture, joint angles and wrenches with |τ_i| ≤ τmax_i − ε, "
                  "each point recomputed by the LP at its push. A posture alone (the summary above, the single-"
                  "objective solvers) is taken at its largest push.")
