@@ -115,7 +115,7 @@ def tie_break_words(c) -> str:
               f"{nb.sig(i['own']['secondary'], 4)} deg)" for x, i in infos]
     return (span + f" ({tb['optimal_set']['count']} of a {tb['optimal_set']['sample_size']}-design Sobol sample of "
             f"the box, and the answers); the tie-break `{tb['kind']}` picks {tb['description']} within it after every "
-            "solver (a Sobol-sample start, then COBYLA): " + "; ".join(chosen))
+            "solver (COBYLA from the sample points of least value; a local polish): " + "; ".join(chosen))
 
 
 def _spread_words(p, br: dict, who: str) -> str:
