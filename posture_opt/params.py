@@ -9,12 +9,14 @@ In a problem file::
       r_palm: {position_m: [$box_x_m, -0.20, $box_z_m], ...}
 
 A reference ``$name`` may stand in these places only (PLACES): a contact's ``position_m``,
-``force_N`` and ``moment_Nm`` components, ``statics.push.force_N`` and ``statics.push.direction``
-components, and a design variable's ``lower`` and ``upper`` bound. Contact positions, forces and
-moments enter the compiled CasADi Functions (and IPOPT's NLP) as their parameter vector ``p``
-(in declaration order), so a new value re-uses every compiled Function and solver; bounds are
-given to the solvers at call time; the push re-builds the statics program (it is data of a
-convex program, not of the compiled model).
+``force_N`` and ``moment_Nm`` components, ``statics.weight_N``, ``statics.push.force_N`` and
+``statics.push.direction`` components, and a design variable's ``lower`` and ``upper`` bound.
+Contact positions, forces and moments enter the compiled CasADi Functions (and IPOPT's NLP) as
+their parameter vector ``p`` (in declaration order); the weight, the push size and its direction
+(normalized where the file is read) are inputs of the compiled statics Functions
+(statics/lp.py, balanced.py) and entries of the statics NLPs' ``p`` after the problem's own
+(backends/ipopt_push.py); bounds are given to the solvers at call time. So a new value of any
+parameter re-uses every compiled Function and solver.
 
 ``extract(doc)`` substitutes the defaults (so the file validates as numbers) and returns the
 parameters with the key paths that reference each.
@@ -32,7 +34,7 @@ from .errors import InputError
 
 NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 PLACES = ("contacts.<contact>.position_m[i]", "contacts.<contact>.force_N[i]", "contacts.<contact>.moment_Nm[i]",
-          "statics.push.force_N", "statics.push.direction[i]", "body_pose.design.<var>.lower",
+          "statics.weight_N", "statics.push.force_N", "statics.push.direction[i]", "body_pose.design.<var>.lower",
           "body_pose.design.<var>.upper")
 
 
@@ -59,7 +61,7 @@ def _allowed(path: tuple) -> bool:
     if (n == 4 and path[0] == "contacts" and path[2] in ("position_m", "force_N", "moment_Nm")
             and isinstance(path[3], int)):
         return True
-    if path == ("statics", "push", "force_N"):
+    if path in (("statics", "weight_N"), ("statics", "push", "force_N")):
         return True
     if n == 4 and path[:3] == ("statics", "push", "direction") and isinstance(path[3], int):
         return True
@@ -109,7 +111,25 @@ def extract(doc: Document, values: dict | None = None) -> tuple[Document, tuple[
 
     data = walk(data, ())
     params = tuple(Param(k, current[k], tuple(refs[k])) for k in defaults)
+    _check_direction(doc, data, params)
     return replace(doc, data=data), params
+
+
+def _check_direction(doc: Document, data, params) -> None:
+    """A push direction with parameters among its components must not be zero (the statics
+    programs use d / |d|): an InputError naming the parameters (the schema's own check names
+    only the key)."""
+    key = ("statics", "push", "direction")
+    named = [(p, r[3]) for p in params for r in p.refs if r[:3] == key]
+    d = data
+    for k in key:
+        d = d.get(k) if isinstance(d, dict) else None
+    if not named or not isinstance(d, list) or len(d) != 3:
+        return
+    if all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in d) and math.hypot(*d) < 1e-12:
+        given = ", ".join(f"{p.name} = {p.value:g} (component {i})" for p, i in named)
+        raise doc.error(key, "a push direction of non-zero length (statics programs push along d / |d|)",
+                        f"{[float(x) for x in d]} from params {given}")
 
 
 def check_values(problem_name: str, params: tuple[Param, ...], values: dict) -> dict:

@@ -214,16 +214,20 @@ class PostureProblem:
 
     def _push_objective(self):
         """The statics evaluator (statics/design.py): the largest push (PushObjective), or under a
-        torque objective the balanced one (BalancedObjective); shared by with_params copies of
-        the same statics settings."""
+        torque objective the balanced one (BalancedObjective); its programs shared by with_params
+        copies (the weight, push and direction are their data, bound per problem)."""
         from .statics.design import BalancedObjective, PushObjective
 
-        balanced = self.objective is not None and not self.objective.kind.statics
-        mu = tuple(c.friction_coefficient for c in self.contacts)
-        key = ("balanced" if balanced else "push", repr(self.statics), mu)
-        if balanced:
-            key += (self.objective.name, "torque_limits" in self.constraints)
-        return self.shared_cache(key, lambda: (BalancedObjective if balanced else PushObjective)(self))
+        if "statics_objective" not in self._cache:
+            balanced = self.objective is not None and not self.objective.kind.statics
+            mu = tuple(c.friction_coefficient for c in self.contacts)
+            s = self.statics
+            key = ("balanced" if balanced else "push", None if s is None else (s.friction_cone, s.torsion), mu)
+            if balanced:
+                key += (self.objective.name, "torque_limits" in self.constraints)
+            shared = self.shared_cache(key, lambda: (BalancedObjective if balanced else PushObjective)(self))
+            self._cache["statics_objective"] = shared.bound(self)
+        return self._cache["statics_objective"]
 
     # ---- design <-> pose -------------------------------------------------------------------
     @property

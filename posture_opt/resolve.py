@@ -1,15 +1,17 @@
 """Re-solving in real time: a compiled, warm-started IPOPT that follows a moving parameter.
 
 ``Resolver(problem, profile)`` keeps one NLP of the problem (backends/ipopt.py or ipopt_push.py:
-the parameters are its ``p``, so nothing is compiled again) with IPOPT's warm-start options.
+the parameters, contact values as well as the push's size and direction and the weight, are
+its ``p``, so nothing is compiled again) with IPOPT's warm-start options.
 ``resolve(**params)`` solves the problem at new parameter values from the last answer: the
 primal x = (d, q, s) and IPOPT's multipliers (lam_x, lam_g), one start, no sampling. The first
 answer comes from the profile's cold multi-start (``run_profile``), then one warm solve there
-gives the first multipliers. A warm solve that does not end optimal (or at IPOPT's acceptable level, mapped as the
-profile's ``acceptable_status`` says) and feasible falls back to
-the cold multi-start at that step (counted in ``fallbacks``), so a step is never worse than a
-cold solve would be by more than the warm path's tolerance. Every answer is a Result recomputed
-by ``make_result`` (the constraint layer decides feasibility), so it compares with any other.
+gives the first multipliers. A warm solve that does not end optimal (or at IPOPT's acceptable
+level, mapped as the profile's ``acceptable_status`` says) and feasible falls back to the cold
+multi-start at that step (counted in ``fallbacks``; the first step, cold by design, is not one),
+so a step is never worse than a cold solve would be by more than the warm path's tolerance.
+Every answer is a Result recomputed by ``make_result`` (the constraint layer decides
+feasibility), so it compares with any other.
 
 Warm start (IPOPT's documentation): ``warm_start_init_point yes`` takes x0 and the multipliers
 as given; a small ``warm_start_bound_push`` / ``mult_bound_push`` keeps them where they are, and
@@ -62,7 +64,6 @@ class Resolver:
 
     def _cold(self, problem) -> Result:
         r = run_profile(problem, self.profile, self.seed)
-        self.fallbacks += self.steps > 0
         if r.found:
             nlp = self._nlp(problem)
             if not isinstance(nlp, str):
@@ -102,6 +103,7 @@ class Resolver:
                         wall_time_s=time.perf_counter() - t0, evaluations=iters, seed=self.seed,
                         extra={"iterations": iters, "warm": True})
         if not r.found:  # the warm path lost it: the cold multi-start decides this step
+            self.fallbacks += 1
             r = self._cold(problem)
         self.last = r
         return r

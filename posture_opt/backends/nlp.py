@@ -78,13 +78,14 @@ class _BoundSolver:
         return self._solver.stats()
 
 
-def bind(nlp: PostureNLP, problem) -> PostureNLP | str:
+def bind(nlp: PostureNLP, problem, p=None) -> PostureNLP | str:
     """The NLP with ``problem``'s parameter values and bounds; a message (str) when one of its
-    constant closure rows is off at those values (no pose meets it)."""
+    constant closure rows is off at those values (no pose meets it). ``p``: the NLP's whole
+    parameter vector where it has entries beyond the problem's parameters (ipopt_push.py)."""
     off = constant_rows_unmet(nlp, problem)
     if off:
         return off
-    p = np.asarray(problem.param_values, float)
+    p = np.asarray(problem.param_values if p is None else p, float)
     lbx, ubx = x_bounds(problem, nlp.n_extra)
     raw_g, raw_init = nlp.constraints, nlp.extra_init
     return replace(nlp, solver=_BoundSolver(nlp.solver, p), lbx=lbx, ubx=ubx,

@@ -21,7 +21,7 @@ P = 2 I (on u) is the same at every posture and only A, b, c change, as for the 
 The programs take Clarabel's form minimize 1/2 z^T P z + c^T z s.t. A z + s = b, s in
 {0}^m_eq x R+^m_in x SOC(3)^k, z = (x, t | s | u), with A, b, c read off the rows' Jacobian by
 one CasADi Function of the posture data (lp.py's inputs: contact frames, COG, contact Jacobians,
-tau_max, mg, P), mapped over a batch of postures in one call; each posture is one solve on a
+tau_max, mg, P, the push direction d), mapped over a batch of postures in one call; each posture is one solve on a
 persistent Clarabel solver whose data are replaced in place (lp.StaticsLP's batching and
 solving, on this module's program). Statuses as lp.py's (Clarabel -> cvxpy's strings).
 
@@ -51,15 +51,15 @@ def program_function(spec: StaticsSpec, n_joints: int, kind: str, limits: bool =
     """The Function ``balanced_<kind>`` (posture data) -> (c, A_nz, b) of the program above, and
     (function, A's CSC pattern (indptr, indices, shape), cone sizes (m_eq, m_in, n_soc), n_x,
     P (CSC, upper triangle)). Inputs as lp.lp_function's: T_world_<c> (4x4) per contact, p_cog
-    (3), J_<c> (6 x n) per contact, tau_max_Nm (n), weight_N, push_N."""
+    (3), J_<c> (6 x n) per contact, tau_max_Nm (n), weight_N, push_N, push_direction (3)."""
     if kind not in PROGRAMS:
         raise ValueError(f"a torque objective convex in the wrenches {sorted(PROGRAMS)}, found {kind!r}")
     n = n_joints
-    T, p_cog, J, tau_max, weight, push, x = posture_symbols(spec, n)
+    T, p_cog, J, tau_max, weight, push, direction, x = posture_symbols(spec, n)
     n_x = x.shape[0]
 
     tg = gravity_symbol(spec, n)
-    rows = statics_rows(spec, T, p_cog, x, weight)
+    rows = statics_rows(spec, T, p_cog, x, weight, direction)
     ratio = torque_ratio_rows(spec, J, rows.W_world, tau_max, n, *tg)
     eq = [rows.equalities, rows.push_N - push]
     keep = {"unilateral", "cop"} | ({"friction"} if spec.cone == "pyramid" else set())
@@ -88,7 +88,7 @@ def program_function(spec: StaticsSpec, n_joints: int, kind: str, limits: bool =
         raise RuntimeError("balanced program rows not affine in the wrenches")  # guards the Jacobian reading
     A = -Jg
     b = ca.substitute(g, z, ca.DM.zeros(z.shape[0]))
-    inputs = [*T, p_cog, *J, tau_max, weight, push, *tg]
+    inputs = [*T, p_cog, *J, tau_max, weight, push, direction, *tg]
     fn = ca.Function(f"balanced_{kind}", inputs, [ca.densify(ca.SX(c)), A.nz[:], ca.densify(b)],
                      posture_input_names(spec), ["c", "A_nz", "b"])
     pattern = (np.array(A.sparsity().colind(), np.int64), np.array(A.sparsity().row(), np.int64), A.shape)

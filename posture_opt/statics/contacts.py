@@ -95,10 +95,7 @@ def statics_spec(problem, cone: str = "pyramid", push_direction=(1.0, 0.0, 0.0),
     direction, unknown cone."""
     if cone not in CONES:
         raise InputError("command line", "cone", f"one of {list(CONES)}", repr(cone))
-    d = np.asarray(push_direction, float).ravel()
-    if d.shape != (3,) or not np.all(np.isfinite(d)) or np.linalg.norm(d) < 1e-12:
-        raise InputError("command line", "push direction", "a finite 3-vector of non-zero length",
-                         str(d.tolist()))
+    d = unit_direction(push_direction)
     mu, support = dict(mu or {}), dict(support or {})
     known = {c.name for c in problem.robot.contacts} | {c.kind for c in problem.robot.contacts}
     for key in list(mu) + list(support):
@@ -128,8 +125,15 @@ def statics_spec(problem, cone: str = "pyramid", push_direction=(1.0, 0.0, 0.0),
     if not any(c.pushes for c in models):
         raise InputError(str(problem.path), "contacts", "at least one palm contact (where the object acts)",
                          "none")
-    return StaticsSpec(tuple(models), d / np.linalg.norm(d), cone, bool(torsion),
-                       getattr(problem, "gravity_mps2", None) is not None)
+    return StaticsSpec(tuple(models), d, cone, bool(torsion), getattr(problem, "gravity_mps2", None) is not None)
+
+
+def unit_direction(push_direction, where: str = "command line") -> np.ndarray:
+    """d / |d| (3,) of a push direction; a zero-length or non-finite one is an InputError."""
+    d = np.asarray(push_direction, float).ravel()
+    if d.shape != (3,) or not np.all(np.isfinite(d)) or np.linalg.norm(d) < 1e-12:
+        raise InputError(where, "push direction", "a finite 3-vector of non-zero length", str(d.tolist()))
+    return d / np.linalg.norm(d)
 
 
 def resolve_weight(problem, weight_N=None) -> float:

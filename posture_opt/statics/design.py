@@ -37,10 +37,13 @@ torques those of the optimal wrenches, and the same statics violation with the p
 
 from __future__ import annotations
 
+import copy
+from dataclasses import replace
+
 import numpy as np
 
 from .balanced import BalancedProgram, objective_function
-from .contacts import PostureBatch, PostureData, statics_spec
+from .contacts import PostureBatch, PostureData, statics_spec, unit_direction
 from .equilibrium import Statics
 from .lp import DEFINITE
 from .rows import local_slices
@@ -60,7 +63,11 @@ def world_wrenches(spec, slices, datas, X) -> np.ndarray:
 
 
 class PushObjective:
-    """The largest-push evaluator of one problem (built once, cached by the problem).
+    """The largest-push evaluator of one problem family (built once, shared by with_params copies).
+
+    Its compiled parts (the statics programs, the posture batch) depend on the contact set,
+    friction, cone and torsion only; the weight, the push size and direction are data of each
+    solve, given by :meth:`bound` (one problem's values, nothing built).
 
     A batch (``fill``) takes the kinematics of all its reachable postures in one mapped CasADi
     call (contacts.PostureBatch) and the largest-push programs' data all at once
@@ -76,6 +83,14 @@ class PushObjective:
         self._postures = PostureBatch(problem)
         self._metrics = problem.f("metrics")
         self._group_index = [g.name for g in problem.constraint_groups].index("statics")
+
+    def bound(self, problem) -> "PushObjective":
+        """This evaluator with ``problem``'s weight and push direction (its programs shared)."""
+        new = copy.copy(self)
+        new.spec = replace(self.spec, push_direction=unit_direction(problem.statics.push_direction))
+        new.statics = self.statics.rebound(new.spec)
+        new.weight_N = float(problem.weight_N)
+        return new
 
     def at_data(self, data: PostureData) -> dict:
         """P* and its torques at one posture: objective [N], tau_Nm (n,), violation, status."""
@@ -144,6 +159,11 @@ class BalancedObjective(PushObjective):
         self._objective = objective_function(self.kind, self.tau_max)
         self._objective_maps: dict = {}
 
+    def bound(self, problem) -> "BalancedObjective":
+        new = super().bound(problem)
+        new.push_N = float(problem.statics.push_force_N)
+        return new
+
     def at_data(self, data: PostureData) -> dict:
         return self.solve([data])[0]
 
@@ -155,10 +175,11 @@ class BalancedObjective(PushObjective):
         """The answers (dicts as :meth:`at`'s, with W_world) at PostureData ``datas``."""
         if not datas:
             return []
-        answers = list(self.program.solve_many(datas, self.weight_N, self.push_N))
+        d = self.spec.push_direction
+        answers = list(self.program.solve_many(datas, self.weight_N, self.push_N, d))
         for i, (raw, _, _) in enumerate(answers):
             if raw not in DEFINITE:  # once more on a fresh solver (solve_many dropped the old one)
-                answers[i] = next(self.program.solve_many([datas[i]], self.weight_N, self.push_N))
+                answers[i] = next(self.program.solve_many([datas[i]], self.weight_N, self.push_N, d))
         nan = np.full(self.tau_max.shape, np.nan)
         out = [{"objective": np.nan, "tau_Nm": nan, "W_world": None, "violation": np.inf, "status": raw}
                for raw, _, _ in answers]

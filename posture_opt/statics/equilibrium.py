@@ -45,6 +45,7 @@ an "optimal" result carries numbers; the raw status is kept beside it.
 
 from __future__ import annotations
 
+import copy
 import itertools
 import time
 import warnings
@@ -217,9 +218,11 @@ class ContactProgram:
                 E[6 * k + 3:6 * k + 6, sl.start + 3:sl.stop] = R
         return E
 
-    def thetas_of(self, datas, weight_N: float, push_N: float | None) -> np.ndarray:
+    def thetas_of(self, datas, weight_N: float, push_N: float | None, push_direction=None) -> np.ndarray:
         """(N, n_theta): the parameter vector of each posture, in the layout of ``_layout``
-        (blocks row-major), computed for the whole batch at once."""
+        (blocks row-major), computed for the whole batch at once; ``push_direction`` (3,) unit
+        (None: the spec's) enters through the c_c blocks, so the program does not depend on it."""
+        d_push = np.asarray(self.spec.push_direction if push_direction is None else push_direction, float)
         R = np.stack([d.R_world_c for d in datas])  # (N, n_c, 3, 3)
         r = np.stack([d.p_world_c - d.p_cog_m for d in datas])  # (N, n_c, 3): lever arms about the COG
         J = np.stack([d.J_c for d in datas])  # (N, n_c, 6, n)
@@ -239,7 +242,7 @@ class ContactProgram:
                 B = np.concatenate([B, Jk[:, 3:].transpose(0, 2, 1) @ Rk], axis=2)
             parts += [Rk.reshape(N, -1), lever.reshape(N, -1), (B * inv_tau[chain, None]).reshape(N, -1)]
             if k in self.c:
-                parts.append(-np.einsum("i,nij->nj", self.spec.push_direction, Rk))
+                parts.append(-np.einsum("i,nij->nj", d_push, Rk))
         if self.spec.gravity:
             parts.append(np.stack([d.tau_gravity_Nm for d in datas]) * inv_tau)
         parts.append(np.tile([float(weight_N), float(push_N if push_N is not None else 0.0)], (N, 1)))
@@ -247,12 +250,12 @@ class ContactProgram:
         assert theta.shape[1] == self.theta.size, "theta layout out of step with _layout"
         return theta
 
-    def theta_of(self, data: PostureData, weight_N: float, push_N: float | None) -> np.ndarray:
-        return self.thetas_of([data], weight_N, push_N)[0]
+    def theta_of(self, data: PostureData, weight_N: float, push_N: float | None, push_direction=None) -> np.ndarray:
+        return self.thetas_of([data], weight_N, push_N, push_direction)[0]
 
-    def set_posture(self, data: PostureData, weight_N: float, push_N: float | None) -> np.ndarray:
+    def set_posture(self, data: PostureData, weight_N: float, push_N: float | None, push_direction=None) -> np.ndarray:
         """Load the parameters of a posture (one assignment of theta); returns E."""
-        self.theta.value = self.theta_of(data, weight_N, push_N)
+        self.theta.value = self.theta_of(data, weight_N, push_N, push_direction)
         return self.local_to_world(data)
 
 
@@ -264,6 +267,10 @@ class Statics:
     CLARABEL solver options), and through ``Problem.solve`` (the reference path, every solver
     in ``solvers`` in turn) only when that answer is not optimal / infeasible / unbounded, or
     for a quadratic objective. False: always the reference path.
+
+    The programs depend on the contact set, cone and torsion only: the weight, the push and the
+    spec's push direction are data of each solve, so :meth:`rebound` gives the same programs
+    another direction without building any.
     """
 
     def __init__(self, spec: StaticsSpec, n_joints: int, solvers=DEFAULT_SOLVERS, solver_opts: dict | None = None,
@@ -274,6 +281,16 @@ class Statics:
         self.direct = bool(direct) and bool(self.solvers) and self.solvers[0] == "CLARABEL"
         self._programs: dict = {}
         self._fast: dict = {}
+
+    def rebound(self, spec: StaticsSpec) -> "Statics":
+        """This Statics with ``spec``'s push direction: the programs built so far and later are
+        shared (``spec`` must differ from this one's in the direction alone)."""
+        same = ("contacts", "cone", "torsion", "gravity")
+        if any(getattr(spec, k) != getattr(self.spec, k) for k in same):
+            raise ValueError("rebound: another contact set, cone, torsion or gravity needs programs of its own")
+        new = copy.copy(self)
+        new.spec = spec
+        return new
 
     def program(self, objective: str, drop=()) -> ContactProgram:
         key = (objective, frozenset(drop))
@@ -313,12 +330,12 @@ class Statics:
             fast = self.fast_lp(objective, drop)
             if fast.supported:
                 answers = [(raw, "CLARABEL", "direct", x, dt)
-                           for raw, x, dt in fast.solve_many(datas, weight_N, push_N)]
+                           for raw, x, dt in fast.solve_many(datas, weight_N, push_N, self.spec.push_direction)]
         for i, (data, (raw, used, path, x, dt)) in enumerate(zip(datas, answers)):
             if raw not in _STATUS:  # not tried, or an answer the reference path must confirm
                 t0 = time.perf_counter()
                 prog = self.program(objective, drop)  # the cvxpy program, built (and cvxpy imported) on first need
-                raw, used, x = self._solve_cvxpy(prog, prog.theta_of(data, weight_N, push_N))
+                raw, used, x = self._solve_cvxpy(prog, prog.theta_of(data, weight_N, push_N, self.spec.push_direction))
                 answers[i] = (raw, used, "cvxpy", x, dt + time.perf_counter() - t0)
         return self._results(objective, datas, answers, weight_N, push_N)
 

@@ -23,7 +23,9 @@ Clarabel cones on the affine triples, not as rows.py's squared row, so both cone
 path. A(theta) has one sparsity pattern for every posture (CasADi's Jacobian of the symbolic
 rows, column-compressed as Clarabel's CSC); its nonzeros, b and c are ONE CasADi Function of the
 posture data (contact frames T_world_c (4x4 each), COG p_cog (3), contact Jacobians J_c (6 x n
-each), tau_max (n), weight mg and push P [N]), mapped over a batch of postures in one call
+each), tau_max (n)) and of the statics settings (weight mg and push P [N], unit push direction d
+(3)), mapped over a batch of postures in one call (so a new weight, push or direction, a problem
+parameter or not, re-uses the Function: params.py)
 (Function.map, evaluated on numpy arrays in place through Function.buffer: no conversions).
 Each posture is then one Clarabel solve on one persistent solver whose data are replaced in
 place (``update``: presolve off and explicit zeros kept so that the pattern stays; its
@@ -70,7 +72,7 @@ def posture_input_names(spec) -> list[str]:
     under gravity (spec.gravity) ``tau_gravity_Nm`` (:func:`gravity_symbol`)."""
     names = [c.name for c in spec.contacts]
     return ([f"T_world_{m}" for m in names] + ["p_cog"] + [f"J_{m}" for m in names]
-            + ["tau_max_Nm", "weight_N", "push_N"] + (["tau_gravity_Nm"] if spec.gravity else []))
+            + ["tau_max_Nm", "weight_N", "push_N", "push_direction"] + (["tau_gravity_Nm"] if spec.gravity else []))
 
 
 def gravity_symbol(spec, n_joints: int) -> list:
@@ -80,28 +82,31 @@ def gravity_symbol(spec, n_joints: int) -> list:
 
 def posture_symbols(spec, n_joints: int):
     """The symbols of a statics program's data at one posture: T_world_<c> (4x4) and J_<c>
-    (6 x n) per contact, p_cog (3), tau_max_Nm (n), weight_N, push_N, and the local wrenches x."""
+    (6 x n) per contact, p_cog (3), tau_max_Nm (n), weight_N, push_N, push_direction (3, unit),
+    and the local wrenches x."""
     names = [c.name for c in spec.contacts]
     T = [ca.SX.sym(f"T_world_{m}", 4, 4) for m in names]
     J = [ca.SX.sym(f"J_{m}", 6, n_joints) for m in names]
     x = ca.SX.sym("x", local_slices(spec)[-1].stop)
     return (T, ca.SX.sym("p_cog", 3), J, ca.SX.sym("tau_max_Nm", n_joints), ca.SX.sym("weight_N"),
-            ca.SX.sym("push_N"), x)
+            ca.SX.sym("push_N"), ca.SX.sym("push_direction", 3), x)
+
 
 def lp_function(spec: StaticsSpec, n_joints: int, objective: str, drop=frozenset()):
     """The Function ``statics_lp_<objective>`` (posture data) -> (c, A_nz, b) and what Clarabel
     needs besides: (function, A's CSC pattern (indptr, indices, shape), cone sizes (m_eq, m_in,
     n_soc), n_x). Inputs, in order: T_world_<c> (4x4) per contact, p_cog (3), J_<c> (6 x n) per
-    contact, tau_max_Nm (n), weight_N, push_N."""
+    contact, tau_max_Nm (n), weight_N, push_N, push_direction (3, unit: the spec's direction is
+    not part of the Function)."""
     if objective not in LINEAR_OBJECTIVES:
         raise ValueError(f"a linear-objective program {LINEAR_OBJECTIVES}, found {objective!r}")
-    T, p_cog, J, tau_max, weight, push, x = posture_symbols(spec, n_joints)
+    T, p_cog, J, tau_max, weight, push, direction, x = posture_symbols(spec, n_joints)
     n_x = x.shape[0]
     t = ca.SX.sym("t") if objective == "max_ratio" else ca.SX(0, 1)
     z = ca.vertcat(x, t)
 
     tg = gravity_symbol(spec, n_joints)
-    rows = statics_rows(spec, T, p_cog, x, weight)
+    rows = statics_rows(spec, T, p_cog, x, weight, direction)
     ratio = torque_ratio_rows(spec, J, rows.W_world, tau_max, n_joints, *tg)
     eq = [rows.equalities[:3]]
     if "balance" not in drop:
@@ -127,7 +132,7 @@ def lp_function(spec: StaticsSpec, n_joints: int, objective: str, drop=frozenset
     c = {"max_push": lambda: -ca.jacobian(rows.push_N, z).T, "feasibility": lambda: ca.SX.zeros(z.shape[0]),
          "max_ratio": lambda: ca.jacobian(t, z).T}[objective]()
     c = ca.densify(ca.SX(c))
-    inputs = [*T, p_cog, *J, tau_max, weight, push, *tg]
+    inputs = [*T, p_cog, *J, tau_max, weight, push, direction, *tg]
     fn = ca.Function(f"statics_lp_{objective}", inputs, [c, A.nz[:], ca.densify(b)],
                      posture_input_names(spec), ["c", "A_nz", "b"])
     pattern = (np.array(A.sparsity().colind(), np.int64), np.array(A.sparsity().row(), np.int64), A.shape)
@@ -167,8 +172,9 @@ class StaticsLP:
             self._maps[N] = (f, *(f.buffer() if hasattr(f, "buffer") else (None, None)))
         return self._maps[N]
 
-    def data(self, datas, weight_N: float, push_N: float | None):
-        """(C (N, n_z), A_nz (N, nnz), B (N, m)): the program data of N postures, one mapped call.
+    def data(self, datas, weight_N: float, push_N: float | None, push_direction=None):
+        """(C (N, n_z), A_nz (N, nnz), B (N, m)): the program data of N postures, one mapped call;
+        ``push_direction`` (3,) unit, world (None: the spec's).
 
         A mapped input (r, k N) holds the postures' (r, k) blocks side by side; its nonzeros,
         column-major, are each posture's block column-major in turn: the C-order bytes of the
@@ -184,6 +190,8 @@ class StaticsLP:
         args = [T[:, k].transpose(0, 2, 1) for k in range(n_c)] + [np.stack([d.p_cog_m for d in datas])]
         args += [J[:, k].transpose(0, 2, 1) for k in range(n_c)] + [np.stack([d.tau_max_Nm for d in datas])]
         args += [np.full(N, float(weight_N)), np.full(N, 0.0 if push_N is None else float(push_N))]
+        d_push = np.asarray(self.spec.push_direction if push_direction is None else push_direction, float).ravel()
+        args.append(np.tile(d_push, (N, 1)))  # (N, 3): each posture's (3, 1) block, C order
         if self.spec.gravity:
             args.append(np.stack([d.tau_gravity_Nm for d in datas]))
         args = [np.ascontiguousarray(a, dtype=float) for a in args]
@@ -211,11 +219,11 @@ class StaticsLP:
             setattr(s, k, v)
         return clarabel.DefaultSolver(self.P, c, self.A_of(a), b, self.cones, s)
 
-    def solve_many(self, datas: list[PostureData], weight_N: float, push_N: float | None):
+    def solve_many(self, datas: list[PostureData], weight_N: float, push_N: float | None, push_direction=None):
         """Yields (raw status, x_local or None, seconds) per posture; the data of all of them
-        come from one mapped CasADi call."""
+        come from one mapped CasADi call (``push_direction``: as :meth:`data`'s)."""
         t0 = time.perf_counter()
-        C, A, B = self.data(datas, weight_N, push_N)
+        C, A, B = self.data(datas, weight_N, push_N, push_direction)
         share = (time.perf_counter() - t0) / max(len(datas), 1)
         for c, a, b in zip(C, A, B):
             t1 = time.perf_counter()

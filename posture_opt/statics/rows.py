@@ -13,6 +13,10 @@ m_c = 0), world wrench w_c = blockdiag(R_c, R_c) x_c with R_c, p_c from ``proble
                         mu (2/3) min(l, w)/2 f_n -+ m_z                          torsion (spec.torsion)
     push                P = -d . sum_{palms} R_c f_c^local                      [N]
 
+with mg and the unit push direction d numbers (the spec's d by default) or CasADi symbols: the
+compiled statics Functions (lp.py, balanced.py) and IPOPT's statics NLPs take both as inputs /
+entries of ``p``, so that a new weight or direction compiles nothing again (params.py);
+
 and the torques tau = problem.f('torque_map')(pose, q, W) with W = (6, n_c) the world wrenches,
 the one torque mapping (IPOPT), or the same sum from the contact Jacobians of a posture,
 tau = sum_c J_c^T w_c (:func:`torque_ratio_rows`, the fast statics path of lp.py).
@@ -58,15 +62,17 @@ class StaticsRows:
     cones: tuple = ()  # soc only: per contact the (3,) SX (mu f_n, f_x, f_y), in the second-order cone
 
 
-def statics_rows(spec: StaticsSpec, T_world_c, p_cog, x, weight_N) -> StaticsRows:
+def statics_rows(spec: StaticsSpec, T_world_c, p_cog, x, weight_N, push_direction=None) -> StaticsRows:
     """Rows of the statics program at a posture given by the contact frames T_world_c (list of
-    4x4 CasADi expressions or numbers, robot-contact order), the COG p_cog (3,) and the weight
-    (a number or an SX scalar) [N], in terms of the local wrench vector x (n_x,) of
-    :func:`local_slices`."""
+    4x4 CasADi expressions or numbers, robot-contact order), the COG p_cog (3,), the weight
+    (a number or an SX scalar) [N] and the unit push direction d (3,) (numbers or an SX; None:
+    the spec's), in terms of the local wrench vector x (n_x,) of :func:`local_slices`."""
     slices = local_slices(spec)
     W_cols, force, moment, push = [], ca.SX.zeros(3, 1), ca.SX.zeros(3, 1), ca.SX(0)
     ineq, names, families, cones = [], [], [], []
-    d = ca.DM(np.asarray(spec.push_direction, float))
+    if push_direction is None:
+        push_direction = spec.push_direction
+    d = ca.vec(push_direction if isinstance(push_direction, ca.SX) else ca.DM(np.asarray(push_direction, float)))
     for c, T, sl in zip(spec.contacts, T_world_c, slices):
         T = ca.SX(T)
         R, p = T[:3, :3], T[:3, 3]
