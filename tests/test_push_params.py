@@ -105,11 +105,14 @@ def test_push_params_compile_nothing_and_match_written_problems(compiles, name):
     assert all(r.found for r in first.values()), {k: r.message for k, r in first.items()}
     before = dict(compiles)
     assert before[nlp_name] == 1 and sum(v for k, v in before.items() if k != nlp_name) >= 1, before
-    programs = base._push_objective().statics._fast
+    shared = base._push_objective()
     moved = [base.with_params(**v) for v in values]
     answers = [{k: po.solve(p, prof, seed=0) for k, prof in profiles.items()} for p in moved]
     assert dict(compiles) == before  # no Function and no NLP compiled again
-    assert all(p._push_objective().statics._fast is programs for p in moved)
+    for p in moved:  # the same programs, bound to other values
+        assert p._push_objective().statics._fast is shared.statics._fast
+        assert getattr(p._push_objective(), "program", None) is getattr(shared, "program", None)
+        assert "push_direction" in next(iter(shared.statics._fast.values())).fn.name_in()
     for v, p, got in zip(values, moved, answers):
         ref_problem = po.Problem.from_dict(written(data, v), base_dir=PROBLEMS)
         assert p.statics == ref_problem.statics, v
