@@ -87,7 +87,7 @@ class PushObjective:
     def bound(self, problem) -> "PushObjective":
         """This evaluator with ``problem``'s weight and push direction (its programs shared)."""
         new = copy.copy(self)
-        new.spec = replace(self.spec, push_direction=unit_direction(problem.statics.push_direction))
+        new.spec = replace(self.spec, push_direction=unit_direction(problem.statics.push_direction, str(problem.path)))
         new.statics = self.statics.rebound(new.spec)
         new.weight_N = float(problem.weight_N)
         return new
