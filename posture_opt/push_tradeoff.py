@@ -25,6 +25,8 @@ by more than Clarabel's tolerance, a solver failure): such a point is not on any
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
 from .statics.balanced import BalancedProgram, objective_function
@@ -41,7 +43,8 @@ def applies(problem) -> bool:
 
 
 class PushTradeoff:
-    """The programs K_j(theta, P) of one problem (built once, cached by the problem)."""
+    """The programs K_j(theta, P) of one problem family (built once, shared by with_params copies:
+    the weight and the push direction are data of each solve, bound per problem by :meth:`bound`)."""
 
     def __init__(self, problem):
         po = problem._push_objective()
@@ -52,6 +55,13 @@ class PushTradeoff:
         self.functions = [objective_function(k, self.tau_max) for k in kinds]
         self.slices = local_slices(self.spec)
         self._postures = PostureBatch(problem)
+
+    def bound(self, problem) -> "PushTradeoff":
+        """These programs with ``problem``'s weight and push direction (nothing built)."""
+        po = problem._push_objective()
+        new = copy.copy(self)
+        new.spec, new.weight_N = po.spec, po.weight_N
+        return new
 
     def values(self, poses, qs, push_N) -> np.ndarray:
         """(N, k): the push P and every K_j(theta, P) at rows poses (N, 6), qs (N, n), push_N (N,)."""
@@ -64,9 +74,10 @@ class PushTradeoff:
         datas = self._postures(np.atleast_2d(poses)[rows], np.atleast_2d(qs)[rows])
         for j, (prog, fn) in enumerate(zip(self.programs, self.functions)):
             for i, d in zip(rows, datas):
-                raw, x, _ = next(prog.solve_many([d], self.weight_N, float(push[i])))
+                args = ([d], self.weight_N, float(push[i]), self.spec.push_direction)
+                raw, x, _ = next(prog.solve_many(*args))
                 if raw != "optimal":  # once more on a fresh solver (solve_many dropped the old one)
-                    raw, x, _ = next(prog.solve_many([d], self.weight_N, float(push[i])))
+                    raw, x, _ = next(prog.solve_many(*args))
                 if raw == "optimal":
                     W = world_wrenches(self.spec, self.slices, [d], x[None, :])[0]
                     tau = np.einsum("kij,ik->j", d.J_c, W)
@@ -75,11 +86,15 @@ class PushTradeoff:
 
 
 def tradeoff(problem) -> PushTradeoff:
-    """The problem's PushTradeoff, shared by its with_params copies of the same statics settings."""
-    mu = tuple(c.friction_coefficient for c in problem.contacts)
-    key = ("push-tradeoff", repr(problem.statics), mu, tuple(o.name for o in problem.objectives),
-           "torque_limits" in problem.constraints)
-    return problem.shared_cache(key, lambda: PushTradeoff(problem))
+    """The problem's PushTradeoff: its programs shared by its with_params copies, bound to its
+    weight and push direction."""
+    if "push_tradeoff" not in problem._cache:
+        mu = tuple(c.friction_coefficient for c in problem.contacts)
+        st = problem.statics
+        key = ("push-tradeoff", st.friction_cone, st.torsion, mu, tuple(o.name for o in problem.objectives),
+               "torque_limits" in problem.constraints)
+        problem._cache["push_tradeoff"] = problem.shared_cache(key, lambda: PushTradeoff(problem)).bound(problem)
+    return problem._cache["push_tradeoff"]
 
 
 def at_push(problem, designs, qs, push_N) -> np.ndarray:

@@ -1,8 +1,9 @@
 """The push's size and direction (and the weight) as problem parameters (issue 12).
 
 They are inputs of the compiled statics Functions (statics/lp.py, balanced.py) and entries of
-the statics NLPs' ``p`` (backends/ipopt_push.py), so ``problem.with_params`` of any of them
-compiles nothing: every compile is counted here. The answers (IPOPT, the grid) equal, to 1e-9,
+the statics NLPs' ``p`` (backends/ipopt_push.py), and data of the push trade-off's programs
+(push_tradeoff.py), so ``problem.with_params`` of any of them compiles nothing: every compile is
+counted here. The answers (IPOPT, the grid) equal, to 1e-9,
 those of the problem written with the values themselves; the LP's largest push along a new
 direction equals cvxpy's reference program built for that direction.
 """
@@ -195,3 +196,20 @@ def test_bad_push_values_are_input_errors(values, fragment):
     with pytest.raises(po.InputError, match="push_dir_x = 0"):
         po.Problem.from_dict(bad | {"statics": bad["statics"] | {"push": {"direction": ["$push_dir_x", 0, 0]}}},
                              base_dir=PROBLEMS)
+
+
+def test_push_tradeoff_programs_are_shared_and_answer_as_written():
+    """pareto-push-margin (the push trade-off, push_tradeoff.py) with the direction as a parameter:
+    a new direction re-uses the K_j programs and gives the written problem's objectives."""
+    from posture_opt import push_tradeoff
+
+    data = problem_dict("pareto-push-margin", {"push_dir_x": 1.0, "push_dir_z": 0.0})
+    base = po.Problem.from_dict(data, base_dir=PROBLEMS)
+    v = {"push_dir_z": 0.2}
+    moved = base.with_params(**v)
+    ref = po.Problem.from_dict(written(data, v), base_dir=PROBLEMS)
+    assert push_tradeoff.tradeoff(moved).programs is push_tradeoff.tradeoff(base).programs
+    D = np.stack([base.initial_design, base.initial_design + np.array([0.03, -0.05, 0.1])])
+    got, want, before = (p.evaluate_batch(D)["objectives"] for p in (moved, ref, base))
+    assert np.all(np.isfinite(got)) and np.abs(got - before).max() > 1e-3
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)
