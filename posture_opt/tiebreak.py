@@ -38,9 +38,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from . import tiebreak_nlp as tnlp
+
 SAMPLE_SIZE = 4096  # a power of two (Sobol)
 SAMPLE_SEED = 0
 N_STARTS = 8  # the polish starts: the set's sample points of least T
+FLOOR_MARGIN = 1e-3  # share of the tolerance the NLP keeps inside S (its push rows and the LP agree to ~1e-9)
+SECONDARY_TOL_DEG = 1e-3  # the choice's stated accuracy in T, and the width of what step 4 calls free
 KINDS = {"upright": "the most upright body (least tilt sqrt(Rx^2 + Ry^2) of the pose)",
          "least_motion": "the least joint motion from the initial posture (||q - q_initial||)"}
 
@@ -81,36 +85,6 @@ def _scores(problem, D):
     return F, ok, np.add(*v.penalty_parts()), secondary(problem, out)
 
 
-def _polish(problem, start, floor, s, box):
-    """COBYLA from ``start`` (module docstring, step 3), the design scaled to the set's bounding
-    box ``box`` = (lo, hi) (its trust region then starts at 5 % of the set, not of the design box,
-    which a thin set is much smaller than): (design, evaluations)."""
-    from scipy.optimize import minimize
-
-    lo = box[0]
-    span = np.maximum(box[1] - box[0], 1e-6 * (problem.upper - problem.lower))
-    b_lo, b_hi = (problem.lower - lo) / span, (problem.upper - lo) / span
-    cache = {}
-
-    def at(y):
-        key = tuple(np.round(y, 15))
-        if key not in cache:
-            F, ok, V, T = _scores(problem, np.clip(lo + y * span, problem.lower, problem.upper)[None, :])
-            cache[key] = (F[0], V[0], T[0])
-        return cache[key]
-
-    def margin(y):  # s F - floor, in the objective's unit; -1e6 where F is no number
-        F = at(y)[0]
-        return s * F - floor if np.isfinite(F) else -1e6
-
-    cons = [{"type": "ineq", "fun": margin}, {"type": "ineq", "fun": lambda y: -at(y)[1] if np.isfinite(at(y)[1])
-                                               else -1e6}]
-    y0 = (start - lo) / span
-    res = minimize(lambda y: at(y)[2], y0, method="COBYLA", constraints=cons, bounds=list(zip(b_lo, b_hi)),
-                   options={"rhobeg": 0.05, "tol": 1e-7, "maxiter": 1000})
-    return np.clip(lo + res.x * span, problem.lower, problem.upper), len(cache)
-
-
 def apply(problem, result):
     """The Result of ``result``'s backend with its answer replaced by the tie-break's choice
     (module docstring); ``result`` as it is when the problem has no tie-break or no answer."""
@@ -132,24 +106,41 @@ def apply(problem, result):
     inset[0] = inset[0] or (s * F_own >= floor)
     idx = np.flatnonzero(inset)
     Dset = D[idx] if idx.size else own[None, :]
-    samp = idx[idx > 0]  # the sample's points of S: the starts and the scaling, the same for every backend
-    starts = D[samp[np.argsort(T[samp], kind="stable")[:N_STARTS]]] if samp.size else own[None, :]
-    box = (D[samp].min(axis=0), D[samp].max(axis=0)) if samp.size else (own, own)
-    best, n_polish = None, 0
-    for start in starts:  # each start's polish; the least T that stays in the set
-        polished, n = _polish(problem, start, floor, s, box)
-        n_polish += n
-        Fp, okp, _, Tp = _scores(problem, np.vstack([start, polished]))
-        for d, f, o, t in zip((start, polished), Fp, okp, Tp):
+    # the starts, the same for every backend (they depend on it only through F_ref): the sample's points of S
+    # of least T, then, where S holds fewer (a thin set the sample misses), its feasible points of best F
+    samp = idx[idx > 0]
+    near = np.flatnonzero(ok & ~inset)
+    near = near[near > 0][np.argsort(-s * F[near[near > 0]], kind="stable")]
+    order = np.concatenate([samp[np.argsort(T[samp], kind="stable")], near])[:N_STARTS]
+    starts = D[order] if order.size else own[None, :]
+    q_initial = np.asarray(problem.evaluate(problem.initial_design)["q"], float)
+    sn = tnlp.set_nlp(problem)
+    floor_nlp = floor + FLOOR_MARGIN * tb.tolerance
+    best, n_polish, runs = None, 0, []
+    for k, start in enumerate(list(starts) + [own]):  # each start's polish; the least T that stays in S
+        if k == len(starts) and any(r["in_set"] for r in runs):
+            break  # the backend's own answer starts a polish only where no sample start ended in S
+        x, raw, iters = tnlp.choose(problem, sn, tnlp.start_x(problem, sn, start, q_initial), q_initial,
+                                    floor_nlp) if sn is not None else (None, "no NLP", 0)
+        n_polish += iters
+        cand = [(start, None)] + ([(x[:problem.n_design], x)] if x is not None else [])
+        Fp, okp, _, Tp = _scores(problem, np.array([c[0] for c in cand]))
+        runs.append({"raw_status": raw, "iterations": iters, "start_secondary": float(Tp[0]),
+                     "secondary": float(Tp[-1]) if x is not None else None,
+                     "in_set": bool(x is not None and okp[-1] and s * Fp[-1] >= floor)})
+        for (d, xd), f, o, t in zip(cand, Fp, okp, Tp):
             if o and s * f >= floor and (best is None or t < best[1]):
-                best = (d, t, d is polished)
+                best = (d, t, xd)
     chosen = best[0] if best is not None else own
     Fc, _, _, Tc = _scores(problem, chosen[None, :])
+    free, n_free = _free(problem, sn, best, q_initial, floor, floor_nlp, s)
     Dset = np.vstack([Dset, chosen[None, :]])
     info = {"kind": tb.kind, "tolerance": tb.tolerance, "F_ref": F_ref, "description": tb.description,
-            "unit": "deg", "own": {"design": design_dict(problem, own), "objective": F_own, "secondary": float(T[0])},
+            "unit": "deg", "secondary_tolerance": SECONDARY_TOL_DEG,
+            "own": {"design": design_dict(problem, own), "objective": F_own, "secondary": float(T[0])},
             "chosen": {"design": design_dict(problem, chosen), "objective": float(Fc[0]), "secondary": float(Tc[0]),
-                       "polished": bool(best is not None and best[2])},
+                       "polished": bool(best is not None and best[2] is not None)},
+            "polish": runs, "free": free,
             "optimal_set": {"count": int(idx.size), "sample_size": SAMPLE_SIZE,
                             "min": design_dict(problem, Dset.min(axis=0)),
                             "max": design_dict(problem, Dset.max(axis=0))},
@@ -160,10 +151,33 @@ def apply(problem, result):
         f"({Tc[0]:.4g} deg) within {tb.tolerance:g} of F_ref")
     new = make_result(problem, prof, design=chosen, status=result.status, raw_status=result.raw_status, message=msg,
                       wall_time_s=result.wall_time_s + info["time_s"],
-                      evaluations=result.evaluations + len(D) + n_polish + 3, seed=result.seed,
+                      evaluations=result.evaluations + len(D) + n_polish + n_free + 3, seed=result.seed,
                       interrupted=result.interrupted, history=result.history,
                       extra=dict(result.extra or {}) | {"tie_break": info})
     return replace(new, certified=result.certified)
+
+
+def _free(problem, sn, best, q_initial, floor, floor_nlp, s):
+    """What the tie-break leaves free (step 4): each design variable's least and largest value over
+    the designs of S within SECONDARY_TOL_DEG of the chosen T, from the chosen x, every end the
+    constraint layer confirms; ({"min", "max", "confirmed"}, iterations), or (None, 0) without an NLP
+    answer to start from."""
+    from .summary import design_dict
+
+    if sn is None or best is None or best[2] is None:
+        return None, 0
+    T2_max = float(np.radians(best[1] + SECONDARY_TOL_DEG)) ** 2
+    runs = tnlp.extent(problem, sn, best[2], q_initial, floor_nlp, T2_max)
+    ends = [x[:problem.n_design] for x, _, _ in runs if x is not None]
+    lo, hi = best[0].copy(), best[0].copy()
+    confirmed = 0
+    if ends:
+        F, ok, _, T = _scores(problem, np.array(ends))
+        for d, f, o, t in zip(ends, F, ok, T):
+            if o and s * f >= floor and t <= best[1] + SECONDARY_TOL_DEG + 1e-9:
+                lo, hi, confirmed = np.minimum(lo, d), np.maximum(hi, d), confirmed + 1
+    return ({"min": design_dict(problem, lo), "max": design_dict(problem, hi), "confirmed": confirmed,
+             "solves": len(runs)}, sum(r[2] for r in runs))
 
 
 __all__ = ["TieBreak", "KINDS", "secondary", "apply", "SAMPLE_SIZE"]

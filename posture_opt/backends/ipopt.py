@@ -168,7 +168,8 @@ def _compile_nlp(problem, options: Options, profile_file: str) -> PostureNLP:
     init = ca.Function("extra_init", [d, q, p], [ref.variables_init])
     return PostureNLP(solver, problem.n_design, n, s.shape[0], lbx, ubx, lbg, ubg, row_names, row_groups,
                       lambda d0, q0, prob: init(d0, q0, prob.param_values), ca.Function("constraints", [x, p], [g]),
-                      tuple(ref.notes), time.perf_counter() - t0, row_scale, sym.constant_rows, sym.constant_names)
+                      tuple(ref.notes), time.perf_counter() - t0, row_scale, sym.constant_rows, sym.constant_names,
+                      ca.Function("program", [x, p], [-ref.objective, g]))
 
 
 def start_designs(problem, options: Options, seed: int, profile: Profile | None = None) -> list[np.ndarray]:

@@ -221,5 +221,6 @@ def _compile_push_nlp(problem, options, profile_file: str, balanced: bool = Fals
         start = _WrenchStart(slices)
     nlp = nlp_mod.PostureNLP(solver, problem.n_design, n, n_extra, lbx, ubx, lbg, ubg, row_names, row_groups,
                              start, ca.Function("constraints", [x, p], [g]), notes,
-                             time.perf_counter() - t0, scale, sym.constant_rows, sym.constant_names)
+                             time.perf_counter() - t0, scale, sym.constant_rows, sym.constant_names,
+                             ca.Function("program", [x, p], [f, g]))
     return nlp, mg_rows

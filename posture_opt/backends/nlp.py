@@ -63,6 +63,8 @@ class PostureNLP:
     row_scale: np.ndarray | None = None  # per g row: IPOPT's row = the group's row x this (None: all 1)
     constant_rows: ca.Function | None = None  # p -> the closure rows no variable moves (checked per problem)
     constant_names: tuple = ()
+    program: ca.Function | None = None  # (x, p) -> (f, g): the NLP's own expressions, for a second NLP on its rows
+    p_values: np.ndarray | None = None  # the whole p it is bound to (bind)
 
 
 class _BoundSolver:
@@ -88,7 +90,7 @@ def bind(nlp: PostureNLP, problem, p=None) -> PostureNLP | str:
     p = np.asarray(problem.param_values if p is None else p, float)
     lbx, ubx = x_bounds(problem, nlp.n_extra)
     raw_g, raw_init = nlp.constraints, nlp.extra_init
-    return replace(nlp, solver=_BoundSolver(nlp.solver, p), lbx=lbx, ubx=ubx,
+    return replace(nlp, solver=_BoundSolver(nlp.solver, p), lbx=lbx, ubx=ubx, p_values=p,
                    constraints=lambda x: raw_g(x, p), extra_init=lambda d, q: raw_init(d, q, problem))
 
 

@@ -113,9 +113,16 @@ def tie_break_words(c) -> str:
     span = _spread_words(p, {"min": lo, "max": hi}, f"the postures within {within} of F*")
     chosen = [f"`{x.solver}` {nb.sig(i['chosen']['secondary'], 4)} deg (its own answer "
               f"{nb.sig(i['own']['secondary'], 4)} deg)" for x, i in infos]
+    free = tb.get("free")
+    left = ""
+    if free:
+        tol = nb.sig(tb.get("secondary_tolerance", 0.0), 3)
+        left = "; " + _spread_words(p, free, f"the postures of the set within {tol} deg of the least value").replace(
+            "a set, not one posture: ", "what it leaves free: ", 1).replace("one posture: ", "what it leaves free: ", 1)
     return (span + f" ({tb['optimal_set']['count']} of a {tb['optimal_set']['sample_size']}-design Sobol sample of "
             f"the box, and the answers); the tie-break `{tb['kind']}` picks {tb['description']} within it after every "
-            "solver (COBYLA from the sample points of least value; a local polish): " + "; ".join(chosen))
+            "solver (IPOPT on the set from the sample's points of least value: the solver NLP's rows, the objective "
+            "kept within the tolerance): " + "; ".join(chosen) + left)
 
 
 def _spread_words(p, br: dict, who: str) -> str:
