@@ -18,17 +18,28 @@ comparable: they depend on the backend only through F_ref, not through where its
     1. candidates: a scrambled Sobol sample of the design box (scipy.stats.qmc, SAMPLE_SIZE
        designs, seed fixed: the same for every backend) and the backend's answer, evaluated in
        one batch; F_ref = the best F among them (at least the backend's own).
-    2. S's extent: each design variable's range over the candidates in S (the report's
-       "Optimal set" line), and their count.
-    3. starts: the N_STARTS candidates of S with the least T; polish: scipy's COBYLA from each,
-       on the design scaled to S's bounding box, minimizing T subject to s F >= s F_ref - t and
-       the constraint layer's summed violation <= 0 (within its tolerance). The answer is the
-       least T among the starts and their polished designs that the constraint layer finds
-       feasible within t of F_ref.
+    2. starts: the N_STARTS sample points of S with the least T, then, where S holds fewer (a
+       thin set: case 3's tube), the sample's feasible points of best F (IPOPT starts outside S
+       as well as in it); the backend's own answer only where none of these ends in S.
+    3. polish: IPOPT on the set (tiebreak_nlp.py: the solver NLP's rows, closure, statics with
+       the wrenches as variables, torque and joint limits, plus s F >= floor, floor = s F_ref -
+       t + FLOOR_MARGIN t), minimizing T^2 from each start. The answer is the least T among the
+       starts and their polished designs that the constraint layer finds feasible within t of
+       F_ref (F recomputed: the LP's push, the exact min). Every start reaches the same least T on
+       push-max-least-motion (63.6126 deg, the COBYLA polish of the first version stopped at 64.69
+       where the push drops off at the Px edge; benchmarks/bench_tiebreak.py, reports/bench/tiebreak.md);
+       its stated accuracy is SECONDARY_TOL_DEG (tests/test_tiebreak.py: an independent uniform
+       sample of S and a differential_evolution run do not beat it by more).
+    4. S's extent: each design variable's range over the sample's points of S, the answers, and
+       the least and largest value over S by IPOPT from the choice (the report's "Optimal set"
+       line); and what the tie-break leaves free: the same ranges over the designs of S within
+       SECONDARY_TOL_DEG of the least T (a direction T does not see: the height, under
+       ``upright``, where the set is flat in it).
 
 The Result keeps its status (a local optimum stays one; the grid's certificate is of F*, the
 answer within t of it) and records ``extra["tie_break"]``: kind, tolerance, F_ref, the
-backend's own answer (design, F, T), the chosen one, the set's extent.
+backend's own answer (design, F, T), the chosen one, each polish run, the set's extent and
+what is left free.
 """
 
 from __future__ import annotations
@@ -133,8 +144,12 @@ def apply(problem, result):
                 best = (d, t, xd)
     chosen = best[0] if best is not None else own
     Fc, _, _, Tc = _scores(problem, chosen[None, :])
-    free, n_free = _free(problem, sn, best, q_initial, floor, floor_nlp, s)
-    Dset = np.vstack([Dset, chosen[None, :]])
+    free, n_free = _ends(problem, sn, best, q_initial, floor, floor_nlp, s, best[1] + SECONDARY_TOL_DEG
+                         if best is not None else 0.0)
+    whole, n_whole = _ends(problem, sn, best, q_initial, floor, floor_nlp, s, np.inf)
+    n_free += n_whole
+    Dset = np.vstack([Dset, chosen[None, :]] + ([problem.design_from_file_units(list(whole[k].values()))[None, :]
+                                                 for k in ("min", "max")] if whole else []))
     info = {"kind": tb.kind, "tolerance": tb.tolerance, "F_ref": F_ref, "description": tb.description,
             "unit": "deg", "secondary_tolerance": SECONDARY_TOL_DEG,
             "own": {"design": design_dict(problem, own), "objective": F_own, "secondary": float(T[0])},
@@ -142,6 +157,7 @@ def apply(problem, result):
                        "polished": bool(best is not None and best[2] is not None)},
             "polish": runs, "free": free,
             "optimal_set": {"count": int(idx.size), "sample_size": SAMPLE_SIZE,
+                            "extent_solves": whole["confirmed"] if whole else 0,
                             "min": design_dict(problem, Dset.min(axis=0)),
                             "max": design_dict(problem, Dset.max(axis=0))},
             "time_s": time.perf_counter() - t0}
@@ -157,16 +173,15 @@ def apply(problem, result):
     return replace(new, certified=result.certified)
 
 
-def _free(problem, sn, best, q_initial, floor, floor_nlp, s):
-    """What the tie-break leaves free (step 4): each design variable's least and largest value over
-    the designs of S within SECONDARY_TOL_DEG of the chosen T, from the chosen x, every end the
-    constraint layer confirms; ({"min", "max", "confirmed"}, iterations), or (None, 0) without an NLP
-    answer to start from."""
+def _ends(problem, sn, best, q_initial, floor, floor_nlp, s, T_max):
+    """Each design variable's least and largest value over the designs of S with T <= T_max (deg;
+    inf: all of S), by the extent NLPs from the chosen x, every end the constraint layer confirms:
+    ({"min", "max", "confirmed", "solves"}, iterations), or (None, 0) without an NLP answer."""
     from .summary import design_dict
 
     if sn is None or best is None or best[2] is None:
         return None, 0
-    T2_max = float(np.radians(best[1] + SECONDARY_TOL_DEG)) ** 2
+    T2_max = float(np.radians(T_max)) ** 2 if np.isfinite(T_max) else 1e6
     runs = tnlp.extent(problem, sn, best[2], q_initial, floor_nlp, T2_max)
     ends = [x[:problem.n_design] for x, _, _ in runs if x is not None]
     lo, hi = best[0].copy(), best[0].copy()
@@ -174,7 +189,7 @@ def _free(problem, sn, best, q_initial, floor, floor_nlp, s):
     if ends:
         F, ok, _, T = _scores(problem, np.array(ends))
         for d, f, o, t in zip(ends, F, ok, T):
-            if o and s * f >= floor and t <= best[1] + SECONDARY_TOL_DEG + 1e-9:
+            if o and s * f >= floor and t <= T_max + 1e-9:
                 lo, hi, confirmed = np.minimum(lo, d), np.maximum(hi, d), confirmed + 1
     return ({"min": design_dict(problem, lo), "max": design_dict(problem, hi), "confirmed": confirmed,
              "solves": len(runs)}, sum(r[2] for r in runs))

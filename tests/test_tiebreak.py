@@ -144,6 +144,20 @@ def test_upright_two_backends_return_one_posture(upright_answers):
     assert r_gr.certified and r_ip.status == "optimal"  # the backends' own statuses kept
 
 
+def test_upright_set_extent_against_the_grid(upright_answers):
+    """The set's extent (the sample misses the thin tube: its extent comes from the extent NLPs)
+    holds the grid's own polished branches within 0.01 Nm of F* (an independent search)."""
+    p, (r_ip, r_gr) = upright_answers
+    os_ = r_ip.extra["tie_break"]["optimal_set"]
+    assert os_["extent_solves"] == 2 * p.n_design
+    lo, hi = _design(p, os_["min"]), _design(p, os_["max"])
+    br = r_gr.extra["near_optimal"]["polished_branches"]
+    b_lo, b_hi = _design(p, br["min"]), _design(p, br["max"])
+    eps = np.array([1e-4, 1e-4, 0.01])  # m, m, deg
+    assert np.all(lo <= b_lo + eps) and np.all(hi >= b_hi - eps), (lo, hi, b_lo, b_hi)
+    assert hi[0] - lo[0] > 0.04 and hi[2] - lo[2] > 20  # a tube across Px and Ry
+
+
 def test_upright_leaves_little_free(upright_answers):
     """What the tie-break leaves free: within 0.001 deg of the least tilt the tube's cross-section,
     under 0.01 mm in Px and 0.5 mm in Pz, each end confirmed by the constraint layer."""

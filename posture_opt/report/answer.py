@@ -120,7 +120,8 @@ def tie_break_words(c) -> str:
         left = "; " + _spread_words(p, free, f"the postures of the set within {tol} deg of the least value").replace(
             "a set, not one posture: ", "what it leaves free: ", 1).replace("one posture: ", "what it leaves free: ", 1)
     return (span + f" ({tb['optimal_set']['count']} of a {tb['optimal_set']['sample_size']}-design Sobol sample of "
-            f"the box, and the answers); the tie-break `{tb['kind']}` picks {tb['description']} within it after every "
+            f"the box, the answers, and IPOPT's least and largest value of each design variable over the set); "
+            f"the tie-break `{tb['kind']}` picks {tb['description']} within it after every "
             "solver (IPOPT on the set from the sample's points of least value: the solver NLP's rows, the objective "
             "kept within the tolerance): " + "; ".join(chosen) + left)
 
