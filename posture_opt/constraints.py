@@ -11,10 +11,13 @@ lb_k <= g_k <= ub_k, one unit, and the problem's tolerance. For one point (d, q)
 The groups (``declare``), in this order:
 
     closure.<contact>  6 rows  position error [m] (x, y, z) and rotation error [rad] of the
-                               contact frame against its target; = 0. Evaluated at q = IK(d),
-                               or at an explicit q (IPOPT's answer, trajectories)
-    ik_reach           1/limb  reach margin 1 - |cos gamma| of the planar IK's middle joint
-                               (dimensionless); >= 0. Depends on d only, so it is the same in both
+                               contact frame against its target (a point contact: the 3 position
+                               rows); = 0. Evaluated at q = IK(d), or at an explicit q (IPOPT's
+                               answer, trajectories)
+    ik_reach           1/limb  planar IK: reach margin 1 - |cos gamma| of its middle joint
+                               (dimensionless); numerical IK: minus the largest closure residual its
+                               LM left (m, rad), so that "IK exists" = it converged to the
+                               tolerance; >= 0. Depends on d only, so it is the same in both
                                evaluations; IPOPT leaves it out (closure implies it: a margin of
                                -t leaves the clamped IK a residual of about t L1 L2 / |d| m)
     joint_limits       1/joint q_j [rad] within its position limits (joints that have limits);
@@ -66,19 +69,30 @@ class ConstraintGroup:
         return len(self.rows)
 
 
-def declare(problem_parts) -> tuple[ConstraintGroup, ...]:
+def declare(problem_parts, ik_method: str = "planar") -> tuple[ConstraintGroup, ...]:
     """The groups of a problem, from its parts (robot, design, contacts, declared constraints,
-    forces): see the module docstring."""
+    forces) and its IK ("planar" or "numerical"): see the module docstring."""
     robot, design, contacts, declared, forces = problem_parts
     groups = []
     for c in contacts:
+        if robot.contact(c.name).closure == "point":
+            groups.append(ConstraintGroup(
+                f"closure.{c.name}", "m", KINEMATIC, tuple(f"{c.name}.{k}" for k in CLOSURE_COMPONENTS[:3]),
+                np.zeros(3), np.zeros(3), True, f"contact point {c.name} on its target (position m)"))
+            continue
         groups.append(ConstraintGroup(
             f"closure.{c.name}", "m, rad", KINEMATIC, tuple(f"{c.name}.{k}" for k in CLOSURE_COMPONENTS),
             np.zeros(6), np.zeros(6), True, f"contact frame {c.name} on its target (position m, rotation rad)"))
     limbs = [c.limb for c in robot.contacts]
-    groups.append(ConstraintGroup("ik_reach", "1", KINEMATIC, tuple(f"reach {limb}" for limb in limbs),
-                                  np.zeros(len(limbs)), np.full(len(limbs), np.inf), False,
-                                  "the planar IK reaches each limb's target: 1 - |cos| of its middle joint >= 0"))
+    if ik_method == "numerical":
+        groups.append(ConstraintGroup("ik_reach", "m, rad", KINEMATIC, tuple(f"reach {limb}" for limb in limbs),
+                                      np.zeros(len(limbs)), np.full(len(limbs), np.inf), False,
+                                      "the numerical IK closes each limb's contact: its row is minus the largest "
+                                      "closure residual it left, >= 0 within the tolerance"))
+    else:
+        groups.append(ConstraintGroup("ik_reach", "1", KINEMATIC, tuple(f"reach {limb}" for limb in limbs),
+                                      np.zeros(len(limbs)), np.full(len(limbs), np.inf), False,
+                                      "the planar IK reaches each limb's target: 1 - |cos| of its middle joint >= 0"))
     limited = [j for j in robot.joints if j.limits_rad is not None]
     if limited:
         groups.append(ConstraintGroup("joint_limits", "rad", KINEMATIC, tuple(f"q {j.name}" for j in limited),
@@ -111,9 +125,9 @@ def group_rows(groups, robot, *, design, closure, reach_margin, q, tau_ratio) ->
     lim = limited_joint_indices(robot)
     k_closure = 0
     for g in groups:
-        if g.name.startswith("closure."):
-            rows.append(closure[6 * k_closure:6 * k_closure + 6])
-            k_closure += 1
+        if g.name.startswith("closure."):  # 6 rows (surface contact) or 3 (point contact)
+            rows.append(closure[k_closure:k_closure + g.size])
+            k_closure += g.size
         elif g.name == "ik_reach":
             rows.append(reach_margin)
         elif g.name == "joint_limits":

@@ -19,12 +19,12 @@ from .config.problem_file import POSE_KEYS, ProblemFile
 from .config.validate import validate
 from .config.yamlio import Document, load_yaml
 from .errors import InputError
-from .model import ik as ik_mod
+from .ik_choice import choose_ik
 from .model import spatial
 from .model.objectives import OBJECTIVES
 from .model.robot import load_robot
 from .params import extract
-from .problem import ContactTarget, DesignVar, Objective, PostureProblem, StaticsSettings, build_functions
+from .problem import ContactTarget, DesignVar, Objective, PostureProblem, StaticsSettings, _pose_expr, build_functions
 
 
 def load_problem(path) -> PostureProblem:
@@ -52,14 +52,8 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
     if not robot_path.exists():
         raise doc.error(("robot",), "a path to an existing robot file (relative to the problem file)",
                         f"'{spec.robot}' -> {robot_path}, which does not exist")
-    if shared is not None and shared.get("robot_path") == robot_path:  # with_params: the same robot
-        robot, plans = shared["robot"], shared["plans"]
-    else:
-        robot = load_robot(robot_path)
-        try:
-            plans = ik_mod.limb_ik_plan(robot)
-        except ik_mod.PlanarIKUnavailable as exc:
-            raise InputError(str(robot_path), "joints", "a tree the planar IK can solve", str(exc)) from None
+    same_robot = shared is not None and shared.get("robot_path") == robot_path  # with_params: the same robot
+    robot = shared["robot"] if same_robot else load_robot(robot_path, planar_ik=False)
 
     design = []
     fixed = np.zeros(6)
@@ -71,11 +65,6 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
             fixed[i] = dv.initial * scale
         else:
             fixed[i] = spec.body_pose.fixed[key] * scale
-    for key in ("Rx", "Rz"):
-        if key in spec.body_pose.design or abs(fixed[POSE_KEYS.index(key)]) > 0:
-            where = ("body_pose", "design" if key in spec.body_pose.design else "fixed", key)
-            raise doc.error(where, f"{key} fixed at 0 (the planar IK moves the body in x, z and pitch only)",
-                            "a moving or non-zero " + key)
 
     contact_names = [c.name for c in robot.contacts]
     for name in spec.contacts:
@@ -90,9 +79,12 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
         if t.force_N is None and spec.forces == "fixed":
             raise doc.error(("contacts", c.name, "force_N"), "a force [N] (forces are fixed)", "nothing")
         rpy = np.radians(np.array(t.rpy_deg, float))
-        if abs(rpy[0]) > 1e-12 or abs(rpy[2]) > 1e-12:
-            raise doc.error(("contacts", c.name, "rpy_deg"), "a pitch-only orientation [0, pitch, 0]",
-                            str(list(t.rpy_deg)))
+        if c.closure == "point" and any(t.moment_Nm):
+            raise doc.error(("contacts", c.name, "moment_Nm"), f"no moment at point contact '{c.name}' (a point "
+                            "contact transmits a force only)", str(list(t.moment_Nm)))
+        if c.closure == "point" and spec.forces == "equilibrium":
+            raise doc.error(("forces",), "forces: fixed with point contacts (the statics program models surface "
+                            "contacts' wrenches)", f"forces: equilibrium and point contact '{c.name}'")
         targets.append(ContactTarget(c.name, c.limb, np.array(t.position_m, float), rpy,
                                      np.array(spatial.euler_xyz(*rpy)).astype(float),
                                      np.array(t.force_N if t.force_N is not None else (0.0, 0.0, 0.0), float),
@@ -116,19 +108,24 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
     gravity = _gravity(doc, spec, robot)
     statics = _statics_settings(doc, spec, objective, gravity is not None)
 
-    groups = cons.declare((robot, tuple(design), tuple(targets), tuple(spec.constraints), spec.forces))
+    if shared is None or "ik" not in shared:
+        setup = choose_ik(doc, spec, robot, design, fixed, targets, lambda d: _pose_expr(design, fixed, d))
+    else:  # with_params: the same IK (its seed is that of the first build's values)
+        setup = shared["ik"]
+    groups = cons.declare((robot, tuple(design), tuple(targets), tuple(spec.constraints), spec.forces),
+                          ik_method=setup.method)
     if shared is None:
         slots = {ref: k for k, p in enumerate(params) for ref in p.refs}
-        shared = {"functions": build_functions(robot, plans, tuple(design), fixed, tuple(targets), objective, groups,
+        shared = {"functions": build_functions(robot, setup, tuple(design), fixed, tuple(targets), objective, groups,
                                                slots, len(params), objectives or (objective,) if objective else (),
                                                gravity),
-                  "robot_path": robot_path, "robot": robot, "plans": plans}
+                  "robot_path": robot_path, "robot": robot, "ik": setup}
     values_p = np.array([p.value for p in params], float)
     prob = PostureProblem(spec.name, Path(path), spec.description, robot, tuple(design), fixed, tuple(targets),
                           objective, tuple(spec.constraints), spec.reference, shared["functions"], spec.forces,
                           statics, groups, float(spec.tolerance), params, values_p, raw, shared,
                           objectives=objectives or ((objective,) if objective is not None else ()),
-                          gravity_mps2=gravity, tie_break=_tie_break(doc, spec, objectives))
+                          gravity_mps2=gravity, tie_break=_tie_break(doc, spec, objectives), ik=setup)
     if prob.statics_objective:
         prob._push_objective()  # builds the statics program now: its InputErrors belong to loading
     return prob

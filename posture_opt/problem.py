@@ -7,7 +7,11 @@ problem's design variables d move and the rest are fixed; joint angles q (n,).
     J_c(p, q)  (6 x n)       geometric Jacobian of c, by algorithmic differentiation (eq. 4)
     tau = sum_c J_c^T w_c    joint torques under the contact wrenches w_c = (f_c, m_c) (eq. 5)
     r_c = [p_c - p_c*, rot_err(R_c*, R_c)]     kinematic-closure residual
-    q = IK(p)                the analytic planar IK (eq. 2), with reach margins
+    q = IK(p)                the analytic planar IK (eq. 2), with reach margins, or the numerical
+                             one (model/ik_numeric.py) where the planar one does not fit (ik_choice.py)
+
+A surface contact closes 6 rows r_c (position and orientation) and takes a wrench; a point
+contact closes its 3 position rows and takes a force (its moment rows of W are zero).
 
 Every backend consumes the compiled :class:`casadi.Function` objects held here
 (``ik``, ``fk``, ``jacobians``, ``torque_map``, ``torques``, ``closure``, ``evaluate``); none
@@ -24,7 +28,7 @@ import numpy as np
 
 from . import constraints as cons
 from .model import ik as ik_mod
-from .model import spatial
+from .model import ik_numeric
 from .model.objectives import EXACT, METRIC_NAMES, ObjectiveKind, metrics
 from .model.robot import Robot, forward_kinematics, jacobian_ad
 
@@ -117,6 +121,12 @@ class PostureProblem:
     objectives: tuple = ()  # Objective of every objective (a Pareto problem: 2 or 3; else the one objective)
     gravity_mps2: tuple | None = None  # (3,) world gravity [m/s^2] in the torques, or None (model/gravity.py)
     tie_break: object = None  # tiebreak.TieBreak: the secondary objective within the optimal set, or None
+    ik: object = field(default=None, repr=False, compare=False)  # ik_choice.IKSetup: method, locked joints, seed
+
+    @property
+    def ik_method(self) -> str:
+        """"planar" (the analytic IK of model/ik.py) or "numerical" (model/ik_numeric.py)."""
+        return "planar" if self.ik is None else self.ik.method
 
     def __getstate__(self):
         # compiled solvers and per-value caches stay in their process (pickled to a worker, a
@@ -396,7 +406,7 @@ def load_problem(path) -> PostureProblem:
     return load(path)
 
 
-def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective, groups, slots=None,
+def build_functions(robot: Robot, ik_setup, design, fixed_pose, targets, objective, groups, slots=None,
                     n_params: int = 0, objectives=(), gravity_mps2=None) -> dict:
     """Compile every Function of the model once.
 
@@ -448,8 +458,8 @@ def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective,
                            for t in targets])
     closure = []
     for t in targets:
-        T = frames.T_world_contact[t.name]
-        closure += [T[:3, 3] - position[t.name], spatial.rotation_error(ca.DM(t.R_world), T[:3, :3])]
+        closure.append(ik_numeric.closure_residual(frames.T_world_contact[t.name], position[t.name], t.R_world,
+                                                   robot.contact(t.name).closure))
     closure = ca.vertcat(*closure)
 
     fns["fk"] = ca.Function("fk", [pose, q], [frames.T_world_contact[c] for c in names],
@@ -465,8 +475,13 @@ def build_functions(robot: Robot, plans, design, fixed_pose, targets, objective,
     fns["metrics"] = ca.Function("metrics", [tau_sym], [metrics(tau_sym, ca.DM(robot.torque_max_Nm))], ["tau_Nm"],
                                  ["metrics"])
 
-    target_map = {t.name: (position[t.name], float(t.rpy_rad[1])) for t in targets}
-    q_ik, margin, lateral, excess = ik_mod.planar_ik(robot, plans, pose, target_map)
+    if ik_setup.method == "planar":
+        target_map = {t.name: (position[t.name], float(t.rpy_rad[1])) for t in targets}
+        q_ik, margin, lateral, excess = ik_mod.planar_ik(robot, ik_setup.plans, pose, target_map)
+    else:
+        target_map = {t.name: (position[t.name], t.R_world) for t in targets}
+        q_ik, margin, lateral, excess = ik_numeric.numeric_ik(robot, ik_setup.chains, pose, target_map,
+                                                              ik_setup.q_fix, ik_setup.seed_q)
     fns["ik"] = ca.Function("ik", [pose, P], [q_ik, margin, lateral, excess],
                             ["pose", "p"], ["q", "reach_margin", "lateral_error_m", "limit_excess_rad"])
 

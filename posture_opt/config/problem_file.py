@@ -77,6 +77,14 @@ class BodyPoseSpec(Strict):
         return self
 
 
+class JointsSpec(Strict):
+    """Joint angles the problem fixes: ``locked`` (joint name -> angle [deg]) holds a joint at a
+    value in every posture (the IK does not move it). Joints outside every contact chain are
+    locked at 0 unless named here (loader.py / ik_choice.py)."""
+
+    locked: dict[str, Angle_deg] = Field(default_factory=dict)
+
+
 class ContactTargetSpec(Strict):
     """A contact frame's fixed world pose and the wrench the environment applies to the robot
     there (force at the contact point, world frame)."""
@@ -145,6 +153,10 @@ class ProblemFile(Strict):
     description: str = ""
     robot: str
     body_pose: BodyPoseSpec
+    joints: JointsSpec = Field(default_factory=JointsSpec)
+    # which IK closes the contacts: auto (the analytic planar IK where the robot and problem fit
+    # it, else the numerical one), planar (refused where it does not fit), numerical (always)
+    ik: Literal["auto", "planar", "numerical"] = "auto"
 
     @field_validator("robot")
     @classmethod

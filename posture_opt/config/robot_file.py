@@ -97,6 +97,9 @@ class ContactSpec(_Placed):
     limb: str
     kind: Literal["sole", "palm"]
     parent: str
+    # surface: position and orientation closure (6 rows), a wrench, a support rectangle;
+    # point: position closure only (3 rows), a force (no moment), a friction cone
+    closure: Literal["surface", "point"] = "surface"
     rpy_deg: vec3(Angle_deg) = (0.0, 0.0, 0.0)
     support_rectangle: SupportRectangle | None = None
 

@@ -74,6 +74,11 @@ class Contact:
     chain: tuple[int, ...]  # joint indices from the base to this contact
     support_length_m: float | None
     support_width_m: float | None
+    closure: str = "surface"  # "surface": 6 closure rows and a wrench; "point": 3 rows and a force
+
+    @property
+    def n_closure_rows(self) -> int:
+        return 3 if self.closure == "point" else 6
 
 
 @dataclass(frozen=True)
@@ -155,7 +160,8 @@ def load_robot(path, planar_ik: bool = True) -> Robot:
         R = np.array(spatial.euler_xyz(*rpy)).astype(float)
         sr = cs.support_rectangle
         contacts.append(Contact(cs.name, cs.limb, cs.kind, cs.parent, np.array(cs.offset_m, float), R, rpy,
-                                tuple(reversed(chain)), sr.length_m if sr else None, sr.width_m if sr else None))
+                                tuple(reversed(chain)), sr.length_m if sr else None, sr.width_m if sr else None,
+                                cs.closure))
     return Robot(spec.name, Path(path), spec.base, tuple(joints), tuple(contacts), tuple(links))
 
 

@@ -306,7 +306,7 @@ def _contacts(urdf, specs, place, index, parent_of, base, wrapper) -> tuple:
             node = parent_of[node]
         sr = cs.support_rectangle
         out.append(Contact(cs.name, cs.limb, cs.kind, body, p, R, rpy, tuple(reversed(chain)),
-                           sr.length_m if sr else None, sr.width_m if sr else None))
+                           sr.length_m if sr else None, sr.width_m if sr else None, cs.closure))
     if errors:
         raise InputError.many(errors)
     return tuple(out)
