@@ -73,7 +73,7 @@ def choose_ik(doc, spec, robot: Robot, design, fixed_pose, targets, pose_expr) -
                                 f"'{c.name}'")
             owner[i] = c.name
         chains.append(ik_numeric.ChainIK(c.name, free, c.closure))
-    _check_square(doc, robot, chains, targets, len(design), pose_expr)
+    _check_square(doc, robot, chains, targets, len(design), pose_expr, q_fix)
 
     misfit = _planar_misfit(robot, spec, fixed_pose, design, targets, locked, q_fix)
     method = spec.ik
@@ -92,10 +92,12 @@ def choose_ik(doc, spec, robot: Robot, design, fixed_pose, targets, pose_expr) -
     return IKSetup(method, plans, tuple(chains), q_fix, tuple(sorted(locked)), seed, tuple(open_contacts))
 
 
-def _check_square(doc, robot: Robot, chains, targets, n_design: int, pose_expr) -> None:
+def _check_square(doc, robot: Robot, chains, targets, n_design: int, pose_expr, q_fix) -> None:
     d = ca.SX.sym("design", n_design)
     q = ca.SX.sym("q", robot.n_joints)
-    frames = forward_kinematics(robot, pose_expr(d), q)
+    free = {i for ch in chains for i in ch.free}
+    q_at = ca.vertcat(*[q[i] if i in free else ca.SX(float(q_fix[i])) for i in range(robot.n_joints)])
+    frames = forward_kinematics(robot, pose_expr(d), q_at)  # locked joints as numbers: their rows fold
     by_name = {t.name: t for t in targets}
     for ch in chains:
         t = by_name[ch.contact]

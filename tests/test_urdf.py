@@ -284,9 +284,6 @@ BAD = [
     ("revolute-without-limits", ('lower="0" upper="2.5" ', ""), None, ['joint[@name="elbow"]', "lower <= upper"]),
     ("bad-number", ('xyz="0 0 -0.3"/><axis', 'xyz="0 0 oops"/><axis'), None,
      ["arm.urdf:10:", 'joint[@name="elbow"]/origin/@xyz', "three finite numbers"]),
-    ("rotated-origin", ('<origin xyz="0 0 -0.3"/><axis xyz="0 1 0"/><limit lower="0"',
-                        '<origin xyz="0 0 -0.3" rpy="0.1 0 0"/><axis xyz="0 1 0"/><limit lower="0"'), None,
-     ["arm.urdf:9:", 'joint[@name="elbow"]', "planar IK", "rotated origin"]),
     ("not-a-robot", ("<robot name=\"arm\">", "<robt name=\"arm\">"), None, ["arm.urdf:", "well-formed XML"]),
     ("duplicate-link", ('<link name="hand"/>', '<link name="hand"/><link name="hand"/>'), None,
      ['link[@name="hand"]', "used once"]),
@@ -320,6 +317,19 @@ def test_good_arm_validates_and_plans(tmp_path, capsys):
     assert code == 0 and "ok (robot)" in out
     robot = load_robot(tmp_path / "w.yaml")
     assert [j.number for j in robot.joints] == [1, 2, 3] and robot.contact("palm").chain == (0, 1, 2)
+
+
+def test_rotated_origin_arm_validates(tmp_path, capsys):
+    """A rotated joint origin is outside the planar IK, not outside the tool: problems on such a
+    robot take the numerical IK (tests/test_ik_numeric.py)."""
+    rotated = GOOD.replace('<origin xyz="0 0 -0.3"/><axis xyz="0 1 0"/><limit lower="0"',
+                           '<origin xyz="0 0 -0.3" rpy="0.1 0 0"/><axis xyz="0 1 0"/><limit lower="0"', 1)
+    assert rotated != GOOD
+    (tmp_path / "arm.urdf").write_text(rotated)
+    (tmp_path / "w.yaml").write_text(WRAPPER)
+    code, out, _ = run_cli(capsys, "validate", tmp_path / "w.yaml")
+    assert code == 0 and "ok (robot)" in out
+    assert load_robot(tmp_path / "w.yaml").joint("elbow").rotates_origin
 
 
 def test_problem_naming_a_bare_urdf_says_to_wrap_it(problem_copy, capsys):

@@ -31,14 +31,9 @@ def check_file(path: str) -> str:
     doc = load_yaml(path)
     kind = kind_of(doc)
     if kind == "robot":
-        from ..model.ik import PlanarIKUnavailable, limb_ik_plan
         from ..model.robot import load_robot
 
-        robot = load_robot(path)
-        try:
-            limb_ik_plan(robot)
-        except PlanarIKUnavailable as exc:
-            raise InputError(path, "joints", "a tree the planar IK can solve", str(exc)) from None
+        load_robot(path)  # any tree: where the planar IK does not fit, problems take the numerical one
     elif kind == "problem":
         from ..config.warnings import problem_warnings
         from ..problem import load_problem

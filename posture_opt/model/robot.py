@@ -121,11 +121,11 @@ class Robot:
         return None
 
 
-def load_robot(path, planar_ik: bool = True) -> Robot:
+def load_robot(path, planar_ik: bool = False) -> Robot:
     """The robot of a robot file: the project's YAML tree, or a YAML wrapper around a URDF
     (``urdf:`` and ``contacts:``, model/urdf.py). ``planar_ik``: refuse, with an InputError, a
     URDF robot whose limbs have rotated joint origins, which the planar IK (model/ik.py) cannot
-    solve; False for uses without the IK (export, FK checks)."""
+    solve (off by default: problems on such robots take the numerical IK, ik_choice.py)."""
     if Path(path).suffix.lower() == ".urdf":
         raise InputError(str(path), "", "a robot YAML file; a URDF is named by a wrapper YAML that adds the contact "
                          "frames a URDF lacks (urdf: FILE.urdf, contacts: [...]; README, 'Bring your own URDF')",

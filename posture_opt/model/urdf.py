@@ -339,7 +339,7 @@ def planar_ik_misfit(robot: Robot, urdf: UrdfDoc) -> InputError | None:
             rpy = np.round(np.degrees(spatial.rpy_urdf_from_matrix_np(j.R_parent_joint)), 6) + 0.0  # no -0
             return urdf.error("joint", j.name, "joint origins without rotation on the limbs (the planar IK of eq. 2 "
                               "solves pitch joints, axis +-y, placed by translations; fixed joints above it count "
-                              "too); a numerical IK for other robots is not there yet",
+                              "too); problems on other robots take the numerical IK (ik: numerical)",
                               f"a rotated origin, rpy {rpy.tolist()} deg in its parent joint's frame")
     return None
 
@@ -369,7 +369,7 @@ def package_file(doc, ref) -> Path:
     return Path(dist.locate_file(hits[0])).resolve()
 
 
-def load_urdf_robot(path, planar_ik: bool = True) -> Robot:
+def load_urdf_robot(path, planar_ik: bool = False) -> Robot:
     """The Robot of a URDF wrapper YAML (config.robot_file.UrdfRobotFile) and the URDF it names
     (a path relative to the wrapper, or a file of an installed distribution)."""
     spec, doc = load_urdf_wrapper(path)

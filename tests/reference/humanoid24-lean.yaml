@@ -1,0 +1,19 @@
+# The paper's case 1 on the test-local 6-DOF-arm robot (humanoid24.yaml), the body free to roll
+# and yaw a little: only the numerical IK solves it (tests/test_ik_numeric.py, benchmarks/bench_ik.py).
+name: humanoid24-lean
+robot: humanoid24.yaml
+body_pose:
+  design:
+    Px: {lower: 0.0,  upper: 0.15, unit: m,   initial: 0.075}
+    Pz: {lower: 0.6,  upper: 0.8,  unit: m,   initial: 0.75}
+    Rx: {lower: -5,   upper: 5,    unit: deg, initial: 0.0}
+    Ry: {lower: -15,  upper: 15,   unit: deg, initial: 0.0}
+    Rz: {lower: -5,   upper: 5,    unit: deg, initial: 0.0}
+  fixed: {Py: 0.0}
+contacts:
+  r_sole: {position_m: [0.0, -0.08, 0.0],        rpy_deg: [0, 0, 0],   force_N: [80, 0, 180]}
+  l_sole: {position_m: [0.15, 0.08, 0.0],        rpy_deg: [0, 0, 0],   force_N: [80, 0, 180]}
+  r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], rpy_deg: [0, -90, 0], force_N: [-80, 0, 0]}
+  l_palm: {position_m: [0.5164213562, 0.20, 0.7085786438],  rpy_deg: [0, -90, 0], force_N: [-80, 0, 0]}
+objective: {kind: rate_of_remaining_torque, sense: maximize}
+constraints: [torque_limits, ik_exists]

@@ -1,0 +1,180 @@
+"""The numerical IK (model/ik_numeric.py) and the IK choice (ik_choice.py).
+
+Cross-checks: the analytic planar IK of model/ik.py on the paper robot (>= 500 random reachable
+poses, 1e-9 rad), an independent numpy forward kinematics on a non-planar robot (the test-local
+6-DOF-arm humanoid24, tests/reference/), and the three solvers' optima against the planar problem's.
+Refusals: a non-square chain, a forced planar IK that does not fit, a locked joint that is not a joint.
+"""
+
+import shutil
+
+import numpy as np
+import pytest
+import yaml
+
+import posture_opt as po
+from posture_opt.cli import main
+
+from conftest import PROBLEMS
+
+REFERENCE = PROBLEMS.parent / "tests" / "reference"
+
+
+def run_cli(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+@pytest.fixture(scope="module")
+def planar_and_numeric():
+    planar = po.load_problem(PROBLEMS / "paper-case1.yaml")
+    numeric = po.load_problem(PROBLEMS / "paper-case1-numerical-ik.yaml")
+    return planar, numeric
+
+
+def test_dispatch(planar_and_numeric):
+    planar, numeric = planar_and_numeric
+    assert planar.ik_method == "planar" and numeric.ik_method == "numerical"
+    assert numeric.ik.seed_open == ()  # the seed search closed every contact at the initial pose
+
+
+def test_numeric_equals_planar_at_500_reachable_poses(planar_and_numeric):
+    """1000 random designs in Table 3's box (numpy seed 7): the same verdict everywhere, and at
+    every pose the planar IK reaches within the joint limits, the same joint angles to 1e-9 rad."""
+    planar, numeric = planar_and_numeric
+    rng = np.random.default_rng(7)
+    D = planar.lower + rng.random((1000, 3)) * (planar.upper - planar.lower)
+    a, b = planar.evaluate_batch(D), numeric.evaluate_batch(D)
+    ok_a = planar.violations(a).kinematic_ok
+    ok_b = numeric.violations(b).kinematic_ok
+    assert ok_a.sum() >= 500
+    np.testing.assert_array_equal(ok_a, ok_b)
+    assert np.max(np.abs(a["q"][ok_a] - b["q"][ok_a])) <= 1e-9
+    assert np.max(np.abs(a["tau_Nm"][ok_a] - b["tau_Nm"][ok_a])) <= 1e-9
+
+
+def _rot(axis, a):
+    axis = np.asarray(axis, float)
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
+
+
+def numpy_contact_frames(robot_yaml, pose, q):
+    """(R, p) of every contact in the world, walking the YAML tree (translations only, no contact rpy)."""
+    spec = yaml.safe_load(open(robot_yaml))
+    joints = {j["name"]: j for j in spec["joints"]}
+    R_body = _rot([1, 0, 0], pose[3]) @ _rot([0, 1, 0], pose[4]) @ _rot([0, 0, 1], pose[5])
+
+    def frame(name):
+        if name == spec["base"]:
+            return R_body, np.asarray(pose[:3], float)
+        j = joints[name]
+        R_p, p_p = frame(j["parent"])
+        off = j.get("origin_m") or [0, 0, -j["length_m"]]
+        return R_p @ _rot(j["axis"], q[j["number"] - 1]), p_p + R_p @ np.asarray(off, float)
+
+    out = {}
+    for c in spec["contacts"]:
+        R, p = frame(c["parent"])
+        out[c["name"]] = (R, p + R @ np.asarray([0, 0, -c["length_m"]], float))
+    return out
+
+
+def test_non_planar_robot_closes_where_it_reports_success():
+    """humanoid24 with the body rolling and yawing: wherever the layer says the design is a posture,
+    an independent numpy FK puts every contact frame on its target within the problem's tolerance."""
+    p = po.load_problem(REFERENCE / "humanoid24-lean.yaml")
+    assert p.ik_method == "numerical"
+    rng = np.random.default_rng(3)
+    D = p.lower + rng.random((300, p.n_design)) * (p.upper - p.lower)
+    ev = p.evaluate_batch(D)
+    ok = p.violations(ev).kinematic_ok
+    assert ok.sum() >= 100
+    for k in np.flatnonzero(ok):
+        frames = numpy_contact_frames(REFERENCE / "humanoid24.yaml", ev["pose"][k], ev["q"][k])
+        for t in p.contacts:
+            R, pos = frames[t.name]
+            assert np.max(np.abs(pos - t.position_m)) <= p.tolerance
+            assert np.max(np.abs(R - t.R_world)) <= p.tolerance  # humanoid24's contact frames: no rpy
+
+
+@pytest.mark.parametrize("solver", ["ipopt", "grid-coarse", "ga-tuned"])
+def test_forced_numerical_gives_the_planar_optimum(planar_and_numeric, solver):
+    """paper-case1 with ik: numerical: the same optimum (measured: IPOPT 5.7e-13, grid and GA < 1e-14)."""
+    planar, numeric = planar_and_numeric
+    a, b = po.solve(planar, solver, seed=0), po.solve(numeric, solver, seed=0)
+    assert a.status == b.status and b.status in ("optimal", "feasible")
+    assert abs(a.objective_value - b.objective_value) <= 1e-9
+    np.testing.assert_allclose(b.design, a.design, atol=1e-8)
+
+
+def _problem(tmp_path, base: str, edit) -> str:
+    for f in ("humanoid18.yaml",):
+        (tmp_path / "robots").mkdir(exist_ok=True)
+        shutil.copy(PROBLEMS / "robots" / f, tmp_path / "robots" / f)
+    data = yaml.safe_load(open(PROBLEMS / base))
+    edit(data)
+    path = tmp_path / "p.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+NON_SQUARE = [
+    ("locked-hip-yaw", lambda d: d.update(joints={"locked": {"r_hip_yaw": 0}}),
+     ["p.yaml", "joints", "contact 'r_sole'", "5 free joints", "'r_hip_roll'", "6 rows"]),
+    ("rolling-body", lambda d: (d["body_pose"]["fixed"].pop("Rx"),
+                                d["body_pose"]["design"].update(Rx={"lower": -5, "upper": 5, "unit": "deg",
+                                                                    "initial": 0})),
+     ["contact 'r_palm'", "3 free joints", "['r_shoulder_pitch', 'r_elbow_pitch', 'r_wrist_pitch']",
+      "6 rows", "'rot_x'"]),
+]
+
+
+@pytest.mark.parametrize("case", NON_SQUARE, ids=[c[0] for c in NON_SQUARE])
+def test_non_square_chain_is_exit_2(tmp_path, capsys, case):
+    _, edit, fragments = case
+    code, _, err = run_cli(capsys, "validate", _problem(tmp_path, "paper-case1.yaml", edit))
+    assert code == 2 and "Traceback" not in err
+    first = err.splitlines()[0]
+    for fragment in fragments:
+        assert fragment in first, (fragment, first)
+
+
+def test_forced_planar_that_does_not_fit_is_exit_2(tmp_path, capsys):
+    shutil.copy(REFERENCE / "humanoid24.yaml", tmp_path / "humanoid24.yaml")
+    text = (REFERENCE / "humanoid24-lean.yaml").read_text().replace("robot: humanoid24.yaml",
+                                                                     "robot: humanoid24.yaml\nik: planar")
+    (tmp_path / "p.yaml").write_text(text)
+    code, _, err = run_cli(capsys, "validate", tmp_path / "p.yaml")
+    assert code == 2 and "Traceback" not in err
+    first = err.splitlines()[0]
+    assert "p.yaml:5:" in first and "key 'ik'" in first and "planar IK" in first and "Rx moving" in first
+
+
+def test_unknown_locked_joint_is_exit_2(tmp_path, capsys):
+    path = _problem(tmp_path, "paper-case1.yaml", lambda d: d.update(joints={"locked": {"waist": 0}}))
+    code, _, err = run_cli(capsys, "validate", path)
+    assert code == 2 and "Traceback" not in err
+    assert "joints.locked.waist" in err and "a joint of robot 'humanoid18'" in err
+
+
+def test_locked_joint_holds_its_value():
+    """humanoid24 with its added arm joints locked at 0 and Rx, Rz fixed at 0 is the paper robot:
+    square again (3 pitch joints for the palm's x, z, rot_y rows), the planar IK fits, and the
+    numerical one gives its angles with the locked joints exactly at their values."""
+    data = yaml.safe_load(open(REFERENCE / "humanoid24-lean.yaml"))
+    for k in ("Rx", "Rz"):
+        data["body_pose"]["design"].pop(k)
+        data["body_pose"]["fixed"][k] = 0.0
+    data["joints"] = {"locked": {"r_shoulder_roll": 0, "l_shoulder_roll": 0, "r_shoulder_yaw": 0,
+                                 "l_shoulder_yaw": 0, "r_wrist_roll": 0, "l_wrist_roll": 0}}
+    p = po.Problem.from_dict(data, base_dir=REFERENCE)
+    assert p.ik_method == "planar"  # locked at 0, off the pitch joints: the planar IK fits again
+    data["ik"] = "numerical"
+    pn = po.Problem.from_dict(data, base_dir=REFERENCE)
+    locked = [p.robot.joint(n).index for n in data["joints"]["locked"]]
+    assert set(locked) <= set(pn.ik.locked)
+    ev_p, ev_n = p.evaluate(p.initial_design), pn.evaluate(pn.initial_design)
+    assert np.all(ev_n["q"][locked] == 0.0)
+    assert np.max(np.abs(ev_p["q"] - ev_n["q"])) <= 1e-9
