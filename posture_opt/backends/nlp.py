@@ -6,7 +6,7 @@ The problem's constraint groups (posture_opt/constraints.py) give the NLP over x
     closure.<c>     g rows as they stand, = 0, except the rows no variable moves (below)
     torque_limits   g rows tau_i in [-tau_max_i, tau_max_i] [Nm]: the group's ratio rows times
                     tau_max (IPOPT's scaling of them; the verdict divides it out again)
-    joint_limits    bounds on q (lbx, ubx)
+    joint_limits    bounds on q (lbx, ubx); a locked joint has lbx = ubx = its value
     design_bounds   bounds on d
     ik_reach        left out: closure implies it (constraints.py)
     statics         the statics program's rows over the wrenches (ipopt_push.py)
@@ -187,7 +187,13 @@ def posture_symbols(problem) -> PostureSymbols:
     p = ca.SX.sym("p", len(problem.params))
     pose = problem.pose_expr(d)
     dq = ca.vertcat(d, q)
-    closure = problem.fp("closure")(pose, q, p)
+    setup = getattr(problem, "ik", None)
+    locked = set(setup.locked) if setup is not None else set()
+    # locked joints enter the closure as their numbers (their q are fixed by bounds): the rows only
+    # they would move are constants, checked per problem as the fixed pose's are
+    q_at = ca.vertcat(*[ca.SX(float(setup.q_fix[i])) if i in locked else q[i] for i in range(q.shape[0])]) \
+        if locked else q
+    closure = problem.fp("closure")(pose, q_at, p)
     groups = [g for g in problem.constraint_groups if g.name.startswith("closure.")]
     places = [(g.name, j) for g in groups for j in range(g.size)]
     names = [g.rows[j] for g in groups for j in range(g.size)]
@@ -201,13 +207,19 @@ def posture_symbols(problem) -> PostureSymbols:
 
 
 def joint_bounds(problem) -> tuple[np.ndarray, np.ndarray]:
-    """(q_lo, q_hi) [rad] per joint, robot order, from the joint_limits group; +-inf elsewhere."""
+    """(q_lo, q_hi) [rad] per joint, robot order, from the joint_limits group; +-inf elsewhere;
+    a locked joint (the problem's joints.locked, or outside every contact chain: ik_choice.py)
+    is held at its value by lo = hi (IPOPT takes it out of the variables)."""
     n = problem.robot.n_joints
     lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
     g = problem.group("joint_limits")
     if g is not None:
         idx = limited_joint_indices(problem.robot)
         lo[idx], hi[idx] = g.lower, g.upper
+    setup = getattr(problem, "ik", None)
+    if setup is not None and setup.locked:
+        locked = list(setup.locked)
+        lo[locked] = hi[locked] = setup.q_fix[locked]
     return lo, hi
 
 

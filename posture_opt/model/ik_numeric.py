@@ -9,8 +9,8 @@ that are neither locked nor design variables; every other joint holds its given 
     accept x + delta where |r_c(x + delta)|^2 < |r_c(x)|^2 (lambda / 3), else keep x (lambda * 4)
 
 from the seed x_c^0 (the joint angles of the problem's initial posture, ``seed_q``), ITERATIONS
-steps unrolled into one SX expression (about 40,000 instructions for the paper robot's four limbs),
-so that the IK is part of the ``evaluate`` Function and one mapped or compiled call
+steps unrolled into one SX expression (about 1,200 instructions a step and chain: 150,000 for the
+paper robot's four limbs), so that the IK is part of the ``evaluate`` Function and one mapped or compiled call
 (``evaluate_batch``, fastcall.compiled_batch) serves a population or a grid slab. The free angles
 are wrapped into (-pi, pi] at the end. Chains must not share a free joint (loader.py checks it), so
 each chain is solved on its own.
@@ -35,7 +35,10 @@ import numpy as np
 from . import spatial
 from .robot import Robot, forward_kinematics
 
-ITERATIONS = 30  # LM steps per chain: converges to ~1e-15 rad on the paper box (benchmarks/bench_ik.py)
+# LM steps per chain. 12 close every reachable pose of bench_ik.py's boxes to the tolerance, but near a
+# straight limb (a singular chain) convergence is linear: 16 left paper-case1's grid answer an arm
+# residual of 7e-10 and joint angles 4e-5 rad off the planar IK's; 30 agree to ~1e-14 there.
+ITERATIONS = 30
 SEED_STAGES, SEED_STEPS = 20, 10  # the seed's continuation from the nominal posture (once, at load)
 SEED_ITERATIONS = 100  # and its steps at the initial pose's targets
 LAMBDA0 = 1e-3
@@ -71,6 +74,15 @@ def closure_residual(T_world_c, position_m, R_world, closure: str):
     return ca.vertcat(r_p, spatial.rotation_error(R, T_world_c[:3, :3]))
 
 
+def _residual_expr(robot: Robot, chain: ChainIK, x, pose, q_fix, target, R_world):
+    """r_c at the free angles x, every other joint at q_fix."""
+    q = [q_fix[i] for i in range(robot.n_joints)]
+    for k, i in enumerate(chain.free):
+        q[i] = x[k]
+    T = forward_kinematics(robot, pose, ca.vertcat(*q)).T_world_contact[chain.contact]
+    return closure_residual(T, target, R_world, chain.closure)
+
+
 def step_function(robot: Robot, chain: ChainIK) -> ca.Function:
     """One LM step of a chain: (x, lambda, pose, q_fix, position_m, R_world) -> (x', lambda', |r(x)|_inf)."""
     n, m = robot.n_joints, len(chain.free)
@@ -79,11 +91,7 @@ def step_function(robot: Robot, chain: ChainIK) -> ca.Function:
     R_world = ca.SX.sym("R_world", 3, 3)
 
     def residual(xv):
-        q = [q_fix[i] for i in range(n)]
-        for k, i in enumerate(chain.free):
-            q[i] = xv[k]
-        T = forward_kinematics(robot, pose, ca.vertcat(*q)).T_world_contact[chain.contact]
-        return closure_residual(T, target, R_world, chain.closure)
+        return _residual_expr(robot, chain, xv, pose, q_fix, target, R_world)
 
     r = residual(x)
     J = ca.jacobian(r, x)
@@ -119,7 +127,7 @@ def numeric_ik(robot: Robot, chains, pose, targets, q_fix: np.ndarray, seed_q: n
         x, lam, R = ca.DM(seed_q[list(ch.free)]), ca.SX(LAMBDA0), ca.DM(R_world)
         for _ in range(iterations):
             x, lam, _res = step(x, lam, pose, q_fix_dm, position, R)
-        _, _, res = step(x, lam, pose, q_fix_dm, position, R)  # the residual at the answer
+        res = ca.mmax(ca.fabs(_residual_expr(robot, ch, x, pose, q_fix_dm, position, R)))  # at the answer
         ex = ca.SX(0)
         for k, i in enumerate(ch.free):
             th = _wrap(x[k])
