@@ -286,7 +286,9 @@ def limb_reasons(problem, ev: dict, i: int = 0) -> list[tuple[int, list[str]]]:
         lat = float(np.atleast_2d(ev["lateral_error_m"])[i, k])
         ex = float(np.atleast_2d(ev["limit_excess_rad"])[i, k])
         reasons = []
-        if not m >= -tol:
+        if not m >= -tol and getattr(problem, "ik_method", "planar") == "numerical":
+            reasons.append(f"the numerical IK did not close the contact (residual {-m:.4g})")
+        elif not m >= -tol:
             reasons.append(f"target out of reach (reach margin {m:.4g})")
         if not abs(lat) <= tol:
             reasons.append(f"lateral mismatch {lat:.4g} m")

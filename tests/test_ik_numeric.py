@@ -178,3 +178,47 @@ def test_locked_joint_holds_its_value():
     ev_p, ev_n = p.evaluate(p.initial_design), pn.evaluate(pn.initial_design)
     assert np.all(ev_n["q"][locked] == 0.0)
     assert np.max(np.abs(ev_p["q"] - ev_n["q"])) <= 1e-9
+
+
+def test_point_contacts_close_3_rows_and_take_a_force(tmp_path):
+    """The paper robot with point palms (wrists locked at 0: the arm's 2 free pitch joints meet the
+    2 position rows they move, x and z): closure groups of 3 rows, the numerical IK closes them, and
+    the arm torques are J_v^T f by central differences of the independent numpy FK."""
+    robot = (PROBLEMS / "robots" / "humanoid18.yaml").read_text()
+    robot = robot.replace("kind: palm, parent: r_wrist_pitch,", "kind: palm, closure: point, parent: r_wrist_pitch,")
+    robot = robot.replace("kind: palm, parent: l_wrist_pitch,", "kind: palm, closure: point, parent: l_wrist_pitch,")
+    (tmp_path / "robots").mkdir()
+    (tmp_path / "robots" / "h.yaml").write_text(robot)
+    data = yaml.safe_load(open(PROBLEMS / "paper-case1.yaml"))
+    data["robot"] = "robots/h.yaml"
+    data["joints"] = {"locked": {"r_wrist_pitch": 0, "l_wrist_pitch": 0}}
+    data["contacts"]["r_palm"]["position_m"] = [0.45, -0.2, 0.70]  # a wrist at 0 reaches elsewhere
+    data["contacts"]["l_palm"]["position_m"] = [0.45, 0.2, 0.70]
+    p = po.Problem.from_dict(data, base_dir=tmp_path)
+    assert p.ik_method == "numerical"
+    assert p.group("closure.r_palm").rows == ("r_palm.x", "r_palm.y", "r_palm.z")
+    assert p.group("closure.r_sole").size == 6
+    ev = p.evaluate(p.initial_design)
+    assert p.violations(ev).kinematic_ok[0], p.violations(ev).unmet()
+    q, pose = ev["q"], ev["pose"]
+    assert q[p.robot.joint("r_wrist_pitch").index] == 0.0
+    f = p.contacts[2].force_N  # r_palm
+    for j in ("r_shoulder_pitch", "r_elbow_pitch"):
+        i, h = p.robot.joint(j).index, 1e-6
+        dq = np.zeros_like(q)
+        dq[i] = h
+        plus = numpy_contact_frames(tmp_path / "robots" / "h.yaml", pose, q + dq)["r_palm"][1]
+        minus = numpy_contact_frames(tmp_path / "robots" / "h.yaml", pose, q - dq)["r_palm"][1]
+        assert ev["tau_Nm"][i] == pytest.approx(float((plus - minus) / (2 * h) @ f), abs=1e-6)
+
+
+def test_point_contact_refuses_a_moment(tmp_path):
+    robot = (PROBLEMS / "robots" / "humanoid18.yaml").read_text().replace(
+        "kind: palm, parent: r_wrist_pitch,", "kind: palm, closure: point, parent: r_wrist_pitch,")
+    (tmp_path / "robots").mkdir()
+    (tmp_path / "robots" / "h.yaml").write_text(robot)
+    data = yaml.safe_load(open(PROBLEMS / "paper-case1.yaml"))
+    data["robot"] = "robots/h.yaml"
+    data["contacts"]["r_palm"]["moment_Nm"] = [0, 1, 0]
+    with pytest.raises(po.InputError, match=r"contacts.r_palm.moment_Nm.*no moment at point contact 'r_palm'"):
+        po.Problem.from_dict(data, base_dir=tmp_path)

@@ -485,6 +485,8 @@ def wrapper_yaml(robot: Robot, urdf_ref: str, source: str = "") -> str:
              f"name: {robot.name}", f"urdf: {urdf_ref}", f"base: {robot.base}", "contacts:"]
     for c in robot.contacts:
         item = f"  - {{name: {c.name}, limb: {c.limb}, kind: {c.kind}, parent: {c.name}"
+        if c.closure != "surface":
+            item += f", closure: {c.closure}"
         if c.support_length_m is not None:
             item += f", support_rectangle: {{length_m: {_num(c.support_length_m)}, width_m: {_num(c.support_width_m)}}}"
         lines.append(item + "}")

@@ -246,7 +246,7 @@ def _sample(problem, profile, t, s, sd, sdd, design, pose, pose_dot, L, design_o
             q_dot[k] = np.nan
         else:  # a straight limb (|margin| within the tolerance): its joints take the one-sided limit
             singular = {i for c, m in zip(robot.contacts, row["reach_margin"]) if is_met(problem, abs(m))
-                        for i in c.chain}
+                        for i in c.chain} if getattr(problem, "ik_method", "planar") == "planar" else set()
             singular |= {int(i) for i in np.flatnonzero(~np.isfinite(q_dot[k]))}
             if singular:
                 idx = sorted(singular)
