@@ -4,7 +4,8 @@
 
 Problems: paper-case1 (planar IK) and paper-case1-numerical-ik (the same, ik: numerical) on the
 paper robot; humanoid24-lean (tests/reference/: the paper robot with 6-DOF arms, body rolling and
-yawing, numerical only); and every problems/*.yaml on a robot file named g1* once it exists.
+yawing, numerical only); g1-stance (tests/reference/: the Unitree G1 of example-robot-data, waist and
+wrist yaws locked, body in x, z, roll, pitch, yaw); and every problems/*.yaml on the G1.
 
 Failure rate. Paper robot: the poses of random designs in a box wider than Table 3's (Px -0.05..0.2 m,
 Pz 0.55..0.85 m, Ry -25..25 deg) that the planar IK reaches within the joint limits are the reachable
@@ -41,7 +42,7 @@ from posture_opt.model import ik_numeric  # noqa: E402
 from posture_opt.problem import load_problem  # noqa: E402
 
 PAPER = ("problems/paper-case1.yaml", "problems/paper-case1-numerical-ik.yaml")
-OTHERS = ("tests/reference/humanoid24-lean.yaml",)
+OTHERS = ("tests/reference/humanoid24-lean.yaml", "tests/reference/g1-stance.yaml")
 WIDE_LO, WIDE_HI = np.array([-0.05, 0.55, np.radians(-25)]), np.array([0.2, 0.85, np.radians(25)])
 
 

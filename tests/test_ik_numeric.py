@@ -222,3 +222,35 @@ def test_point_contact_refuses_a_moment(tmp_path):
     data["contacts"]["r_palm"]["moment_Nm"] = [0, 1, 0]
     with pytest.raises(po.InputError, match=r"contacts.r_palm.moment_Nm.*no moment at point contact 'r_palm'"):
         po.Problem.from_dict(data, base_dir=tmp_path)
+
+
+def test_g1_closes_where_it_reports_success():
+    """The real humanoid (Unitree G1, example-robot-data; tests/reference/g1-stance.yaml): wherever the
+    layer says a random design is a posture, Pinocchio's FK puts every contact frame on its target
+    within the problem's tolerance (position m, rotation matrix entries)."""
+    pin = pytest.importorskip("pinocchio")
+    from test_gravity import G1_WRAPPER, pinocchio_model
+    from test_urdf import pin_configuration
+
+    from posture_opt.model import spatial
+
+    try:
+        p = po.load_problem(REFERENCE / "g1-stance.yaml")
+    except po.InputError as exc:  # example-robot-data (the robots extra) not installed
+        pytest.skip(str(exc))
+    doc = yaml.safe_load(G1_WRAPPER.read_text())
+    links = {c["name"]: (c["parent"], spatial.euler_xyz_np(*np.radians(c.get("rpy_deg", [0, 0, 0]))),
+                         np.array(c["origin_m"], float)) for c in doc["contacts"]}
+    model, ids = pinocchio_model(p.robot.urdf_path, p.robot, links)
+    data = model.createData()
+    rng = np.random.default_rng(5)
+    D = p.lower + rng.random((200, p.n_design)) * (p.upper - p.lower)
+    ev = p.evaluate_batch(D)
+    ok = p.violations(ev).kinematic_ok
+    assert ok.sum() >= 100
+    for k in np.flatnonzero(ok):
+        pin.framesForwardKinematics(model, data, pin_configuration(model, p.robot, ev["pose"][k], ev["q"][k]))
+        for t, fid in zip(p.contacts, ids):
+            M = data.oMf[fid]
+            assert np.max(np.abs(M.translation - t.position_m)) <= p.tolerance
+            assert np.max(np.abs(M.rotation - t.R_world)) <= p.tolerance
