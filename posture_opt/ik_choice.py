@@ -58,6 +58,10 @@ def choose_ik(doc, spec, robot: Robot, design, fixed_pose, targets, pose_expr) -
     for name, value in spec.joints.locked.items():
         if name not in names:
             raise doc.error(("joints", "locked", name), f"a joint of robot '{robot.name}'", f"'{name}'")
+        lim = names[name].limits_rad
+        if lim is not None and not lim[0] <= np.radians(value) <= lim[1]:
+            raise doc.error(("joints", "locked", name), f"an angle within the joint's position limits "
+                            f"[{np.degrees(lim[0]):.6g}, {np.degrees(lim[1]):.6g}] deg", f"{value} deg")
         q_fix[names[name].index] = np.radians(value)
         locked.add(names[name].index)
     in_chains = {i for c in robot.contacts for i in c.chain}

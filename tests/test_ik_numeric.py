@@ -254,3 +254,22 @@ def test_g1_closes_where_it_reports_success():
             M = data.oMf[fid]
             assert np.max(np.abs(M.translation - t.position_m)) <= p.tolerance
             assert np.max(np.abs(M.rotation - t.R_world)) <= p.tolerance
+
+
+def test_g1_shared_waist_and_a_locked_angle_off_its_limits_are_exit_2(tmp_path, capsys):
+    """The G1's waist serves both arms: free, it is refused by name; so is a locked angle past its limits."""
+    text = (REFERENCE / "g1-stance.yaml").read_text().replace(
+        "robot: ../../problems/robots/g1.yaml", f"robot: {PROBLEMS / 'robots' / 'g1.yaml'}")
+    try:
+        po.load_problem(REFERENCE / "g1-stance.yaml")
+    except po.InputError as exc:  # example-robot-data (the robots extra) not installed
+        pytest.skip(str(exc))
+    (tmp_path / "shared.yaml").write_text(text.replace("waist_yaw_joint: 0, ", ""))
+    code, _, err = run_cli(capsys, "validate", tmp_path / "shared.yaml")
+    assert code == 2 and "Traceback" not in err
+    assert "shared.yaml:" in err
+    assert "joint 'waist_yaw_joint' free in the chains of contacts 'r_palm' and 'l_palm'" in err
+    (tmp_path / "off.yaml").write_text(text.replace("waist_roll_joint: 0,", "waist_roll_joint: 40,"))
+    code, _, err = run_cli(capsys, "validate", tmp_path / "off.yaml")
+    assert code == 2 and "Traceback" not in err
+    assert "off.yaml:11:" in err and "joints.locked.waist_roll_joint" in err and "found 40" in err
