@@ -80,11 +80,8 @@ def same_bits(a: dict, b: dict) -> bool:
 
 def timings(problem, poses, reps):
     fn = problem.f("ik")
-    t0 = time.perf_counter()
     interp = interpreted_batch(fn)
-    comp = compiled_batch(fn)
-    comp(pose=poses[:1])
-    build_s = time.perf_counter() - t0
+    comp = compiled_batch(fn)  # built (or loaded from the disk cache) in the failure-rate section
     a, b = interp(pose=poses), comp(pose=poses)
     best = {"interpreted": np.inf, "compiled": np.inf}
     for _ in range(reps):
@@ -92,7 +89,7 @@ def timings(problem, poses, reps):
             t = time.perf_counter()
             caller(pose=poses)
             best[name] = min(best[name], time.perf_counter() - t)
-    return {k: v / poses.shape[0] for k, v in best.items()}, build_s, same_bits(a, b), comp.compiled, b
+    return {k: v / poses.shape[0] for k, v in best.items()}, same_bits(a, b), comp.compiled
 
 
 def paper_rates(planar, numeric, n, rng):
@@ -142,7 +139,8 @@ def main(argv=None) -> int:
     rng = np.random.default_rng(0)
     uptime0 = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
     lines = ["# The numerical IK: failure rate and time per pose (model/ik_numeric.py)", "",
-             f"`python benchmarks/bench_ik.py --n {args.n} --reps {args.reps}`, {time.strftime('%Y-%m-%d %H:%M')}. "
+             f"`python benchmarks/bench_ik.py --n {args.n} --reps {args.reps} --check {args.check}`, "
+             f"{time.strftime('%Y-%m-%d %H:%M')}. "
              f"Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}, "
              f"CasADi {ca.__version__}, numpy {np.__version__}. LM: {ik_numeric.ITERATIONS} steps per chain, "
              "unrolled. `uptime` at start: `" + uptime0 + "`.", ""]
@@ -157,14 +155,16 @@ def main(argv=None) -> int:
         for k, v in other_rates(p, args.n, rng, args.check).items():
             lines.append(f"- {k}: {v:.3g}" if isinstance(v, float) else f"- {k}: {v}")
 
+    lines += ["", "Other robots: a pose neither the mapped IK nor the continuation closes is counted unreachable, so "
+              "their failure rate is an estimate (no analytic answer says which poses are reachable).", ""]
     lines += ["", f"## Time per pose: the `ik` Function over {args.n:,} poses (best of {args.reps}, interleaved)", "",
-              "| problem | IK | interpreted [us/pose] | compiled [us/pose] | build + compile [s] | bit-identical |",
-              "|---|---|---:|---:|---:|---|"]
+              "| problem | IK | interpreted [us/pose] | compiled [us/pose] | bit-identical |",
+              "|---|---|---:|---:|---|"]
     for p in (planar, numeric, *others):
         D = p.lower + rng.random((args.n, p.n_design)) * (p.upper - p.lower)
-        per, build_s, same, compiled, _ = timings(p, poses_of(p, D), args.reps)
+        per, same, compiled = timings(p, poses_of(p, D), args.reps)
         lines.append(f"| {p.name} | {p.ik_method} | {per['interpreted'] * 1e6:.2f} | "
-                     f"{per['compiled'] * 1e6:.2f}{'' if compiled else ' (not compiled)'} | {build_s:.1f} | "
+                     f"{per['compiled'] * 1e6:.2f}{'' if compiled else ' (not compiled)'} | "
                      f"{'yes' if same else 'NO'} |")
     uptime1 = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
     lines += ["", "`uptime` at end: `" + uptime1 + "`. The machine is shared (2 cores): times are the best of the "
