@@ -54,14 +54,23 @@ class ChainIK:
     closure: str  # "surface" (6 rows) | "point" (3 rows)
 
 
+NOMINAL_MARGIN = 0.1  # of a joint's range: 0 closer than this to a limit is no start (nominal_q)
+
+
 def nominal_q(robot: Robot) -> np.ndarray:
-    """(n,) [rad] the nominal posture a seed search starts from: 0 where 0 lies strictly inside a
-    joint's limits (or it has none), else the middle of its limits (a knee limited to [-150, 0]
-    deg starts bent at -75, on the side its limits allow)."""
+    """(n,) [rad] the nominal posture a seed search starts from: 0 where 0 lies inside a joint's
+    limits by at least NOMINAL_MARGIN of its range (or it has none), else the middle of its limits:
+    a knee limited to [-150, 0] deg starts bent at -75, on the side its limits allow, and so does the
+    G1's knee limited to [-5, 165] deg (at 80), whose straight, singular zero would let the first LM
+    step bend it either way (a sole behind the hip then closed on the backward-bent branch)."""
     q = np.zeros(robot.n_joints)
     for j in robot.joints:
-        if j.limits_rad is not None and not j.limits_rad[0] < 0.0 < j.limits_rad[1]:
-            q[j.index] = 0.5 * (j.limits_rad[0] + j.limits_rad[1])
+        if j.limits_rad is None:
+            continue
+        lo, hi = j.limits_rad
+        margin = NOMINAL_MARGIN * (hi - lo)
+        if not lo + margin <= 0.0 <= hi - margin:
+            q[j.index] = 0.5 * (lo + hi)
     return q
 
 

@@ -7,9 +7,13 @@ here:
     fk(pose, q)           -> T_world_<contact>  contact frames (robot contact order) [m]
 
 Drawn: the ground line z = 0, the pushed object as a hatched block starting at the palms' x,
-the trunk from the hips' mean through the COG (body frame origin) to the shoulders' mean, each
-limb as a polyline from its first joint through its joints to its contact point (right limbs
-solid, left dashed; joints as dots), the soles as bars along the sole frame's x axis, and the
+the trunk from the hips' mean through the body frame origin and the joints the palms' chains share
+(a URDF robot's waist) to the shoulders' mean, each limb as a polyline from its first joint of its
+own (the first its chain shares with no other palm's) through its joints to its contact point
+(right limbs solid, left dashed; joints as dots): the kinematic tree's links as lines between
+joint origins and contact frames. The circle is the COG: the body frame origin for the paper's
+massless robot, the whole-body centre of mass (problem.f('com')) under gravity. The soles are
+bars along the sole frame's x axis, and the
 contact forces (the force the environment applies to the robot, world frame) as arrows whose
 heads sit on the contact points, length ``force_scale_m_per_N`` metres per newton, labelled
 in N. Contacts sharing a point and a force (the two palms in side view) share one arrow, and
@@ -43,16 +47,41 @@ def side_points(problem, pose, q) -> dict:
     T_contact = [np.array(T) for T in _as_list(problem.f("fk")(pose, q))]
     joints = np.array([[T[0, 3], T[2, 3]] for T in T_joint])
     contacts = np.array([[T[0, 3], T[2, 3]] for T in T_contact])
+    shared = shared_palm_joints(problem.robot)
     limbs = {}
     for k, c in enumerate(problem.robot.contacts):
-        pts = [joints[i] for i in c.chain] + [contacts[k]]
-        merged = [pts[0]]
-        for p in pts[1:]:
-            if np.linalg.norm(p - merged[-1]) > 1e-12:
-                merged.append(p)
-        limbs[c.name] = np.array(merged)
+        own = c.chain[len(shared):] if c.kind == "palm" else c.chain
+        limbs[c.name] = _merged([joints[i] for i in own] + [contacts[k]])
+    cog = np.array([pose[0], pose[2]])
+    if getattr(problem, "gravity_mps2", None) is not None:  # the weight acts at the whole-body COM
+        com = np.array(problem.f("com")(pose, q)).ravel()
+        cog = np.array([com[0], com[2]])
     return {"joints": joints, "contacts": contacts, "R_contacts": np.array([T[:3, :3] for T in T_contact]),
-            "cog": np.array([pose[0], pose[2]]), "limbs": limbs}
+            "cog": cog, "base": np.array([pose[0], pose[2]]), "shared": [joints[i] for i in shared],
+            "limbs": limbs}
+
+
+def shared_palm_joints(robot) -> tuple[int, ...]:
+    """The joints every palm's chain starts with (a URDF humanoid's waist; none in the paper robot):
+    drawn as the trunk, not as part of each arm."""
+    chains = [c.chain for c in robot.contacts if c.kind == "palm"]
+    if len(chains) < 2:
+        return ()
+    prefix = []
+    for column in zip(*chains):
+        if len(set(column)) > 1:
+            break
+        prefix.append(column[0])
+    return tuple(prefix)
+
+
+def _merged(pts) -> np.ndarray:
+    """The polyline with coincident consecutive points merged."""
+    merged = [pts[0]]
+    for p in pts[1:]:
+        if np.linalg.norm(p - merged[-1]) > 1e-12:
+            merged.append(p)
+    return np.array(merged)
 
 
 def _as_list(out):
@@ -162,13 +191,14 @@ def draw_posture(ax, problem, pose, q, *, label=None, color=None, alpha: float =
     dx = np.array([x_offset, 0.0])
     out = {"scene": draw_scene(ax, problem, x_offset=x_offset) if scene else {}}
     robot = problem.robot
-    hips = [pts["joints"][c.chain[0]] for c in robot.contacts if c.kind == "sole"]
-    shoulders = [pts["joints"][c.chain[0]] for c in robot.contacts if c.kind == "palm"]
+    hips = [pts["limbs"][c.name][0] for c in robot.contacts if c.kind == "sole"]
+    shoulders = [pts["limbs"][c.name][0] for c in robot.contacts if c.kind == "palm"]
     trunk = [np.mean(hips, axis=0)] if hips else []
-    trunk.append(pts["cog"])
+    trunk.append(pts["base"])
+    trunk += pts["shared"]
     if shoulders:
         trunk.append(np.mean(shoulders, axis=0))
-    trunk = np.array(trunk) + dx
+    trunk = _merged(trunk) + dx
     (out["trunk"],) = ax.plot(trunk[:, 0], trunk[:, 1], "-", color=color, lw=lw * 2.2, alpha=alpha,
                               solid_capstyle="round", zorder=3)
     (out["cog"],) = ax.plot(*(pts["cog"] + dx), marker="o", ms=9, mfc="white", mec=color, mew=2, alpha=alpha,
