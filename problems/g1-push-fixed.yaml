@@ -11,7 +11,8 @@
 # is world -x, rpy (0, -90, gamma) with gamma = -+150 deg turning the fingers down and 30 deg
 # outward. That is where the arm reaches them comfortably from the initial posture (a damped
 # least-squares fit of the arm to palm frames facing +x, regularized towards zero angles, turned
-# the fingers 26 deg outward; every free joint is 14 deg or more inside its limits there).
+# the fingers 26 deg outward; every free joint is at least 14.9 deg inside its limits there, the
+# ankle rolls at 0 of +-15 deg the closest).
 #
 # Square chains (ik_choice.py: each chain's free joints = its contact's closure rows):
 # - the three waist joints serve both arm chains, which the IK solves one at a time: locked at 0
@@ -33,8 +34,11 @@
 # moves and a small imbalance remains, which `posture-opt statics` reports.)
 #
 # Design: the pelvis x, height z and pitch Ry (+ leans forward); y, roll and yaw fixed at 0 (the
-# problem is symmetric about the x-z plane). The initial posture: pelvis at (0, 0, 0.72) m,
-# upright, knees bent about 50 deg.
+# problem is symmetric about the x-z plane). Bounds: the pelvis within 10 cm of the feet along x,
+# pitched within +-15 deg (the paper's range), from a crouch at 0.64 m to nearly straight knees at
+# 0.78 m; below about 0.61 m the ankles reach their -50 deg limit, and a second ridge of near-equal
+# F beyond Ry 15 deg and Px 0.10 m (leaning far over the feet) lies outside the box. The initial
+# posture: pelvis at (0, 0, 0.72) m, upright, knees bent about 55 deg.
 name: g1-push-fixed
 description: >-
   Unitree G1 (29 DOF, 33.3 kg) under gravity, soles side by side, palms flat on a box at x 0.34 m,
