@@ -135,7 +135,10 @@ def test_tuned_profile_loads(tuned):
     ("penalty: {floor: 0}", "options.penalty.floor"),
     ("penalty: {weight: 3}", "options.penalty.weight"),
     ("crossover: sbx", "options"),  # sbx on a binary coding
-], ids=["unknown-key", "not-int", "float-for-int", "bad-choice", "nonpositive", "unknown-nested", "inconsistent"])
+    ("mut_eta_final: 200.0", "options"),  # a mutation index schedule on a binary coding
+    ("mut_eta_final: 0", "options.mut_eta_final"),
+], ids=["unknown-key", "not-int", "float-for-int", "bad-choice", "nonpositive", "unknown-nested", "inconsistent",
+        "eta-final-binary", "eta-final-nonpositive"])
 def test_bad_option_is_input_error(tmp_path, line, key):
     path = tmp_path / "bad.yaml"
     path.write_text(f"name: bad\nbackend: ga\noptions:\n  {line}\n")
@@ -399,6 +402,24 @@ def test_real_coding_every_option(problems, tuned, elitism, selection, fitness):
     if elitism != "none":
         best = np.array([row["best_objective"] for row in r.history])
         assert np.all(np.diff(best[np.isfinite(best)]) >= 0)  # the best survives (case 1 maximizes)
+
+
+def test_mutation_index_schedule(problems, tuned, monkeypatch):
+    """mut_eta_final: eta_g geometric from mut_eta (generation 1) to mut_eta_final (generation G),
+    the index each generation's mutation is called with; without it, mut_eta throughout."""
+    prof = small(tuned, population=10, generations=5, mut_eta=100.0, mut_eta_final=400.0)
+    expected = [100.0 * 4.0 ** ((g - 1) / 4) for g in range(1, 6)]  # 100, 141.4, 200, 282.8, 400
+    assert [ga.mut_eta(prof.options, g) for g in range(1, 6)] == pytest.approx(expected, rel=1e-15)
+    assert expected[2] == pytest.approx(200.0) and expected[-1] == pytest.approx(400.0)
+    seen = []
+    real = ga_ops.mut_polynomial_bounded
+    monkeypatch.setattr(ga_ops, "mut_polynomial_bounded",
+                        lambda rng, Y, p, eta: seen.append(eta) or real(rng, Y, p, eta))
+    ga.solve(problems[1], prof, 0)
+    assert seen == pytest.approx(expected, rel=1e-15)
+    seen.clear()
+    ga.solve(problems[1], small(tuned, population=10, generations=5, mut_eta=100.0, mut_eta_final=None), 0)
+    assert seen == [100.0] * 5
 
 
 def test_key_ranks_order_as_deap_fitness():

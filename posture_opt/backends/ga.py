@@ -35,7 +35,9 @@ Loop (written here: DEAP's eaSimple has no elitism). Generation 0 is a uniform r
 population of N; each of the G following generations: select N (roulette or tournament),
 pair neighbours and cross each pair with probability Pc (one-point, or bounded SBX on the
 [0, 1] real genes), mutate every child gene-wise with probability Pm per bit/gene (bit flip,
-or bounded polynomial), evaluate the whole population in ONE ``evaluate_batch`` call, then:
+or bounded polynomial, its index eta_g at generation g: mut_eta, or with mut_eta_final the
+geometric eta_g = mut_eta (mut_eta_final / mut_eta)^((g - 1) / (G - 1))), evaluate the whole
+population in ONE ``evaluate_batch`` call, then:
 
     elitism paper   if no child is as fit as the previous generation's best, that best replaces
                     the weakest child (the paper's rule)
@@ -108,7 +110,10 @@ class Options(Strict):
     cx_eta: float = Field(15.0, gt=0)  # SBX distribution index
     mutation: Literal["flip_bit", "polynomial"] = "flip_bit"
     mutation_probability: float = Field(0.01, ge=0, le=1)  # Pm, per bit (flip_bit) or per gene
-    mut_eta: float = Field(20.0, gt=0)  # polynomial-mutation distribution index
+    mut_eta: float = Field(20.0, gt=0)  # polynomial-mutation distribution index (at generation 1)
+    # the index at the last generation (coding real): it moves from mut_eta to this geometrically over
+    # the generations (ga.mut_eta), coarse steps early and fine ones late; None: mut_eta throughout
+    mut_eta_final: float | None = Field(None, gt=0)
     fitness: Literal["penalty", "feasibility_first"] = "penalty"
     penalty: Penalty = Penalty()
     elitism: Literal["paper", "elites", "none"] = "paper"
@@ -126,6 +131,8 @@ class Options(Strict):
                              "(sbx and polynomial act on real genes)")
         if self.coding == "real" and self.mutation == "flip_bit":
             raise ValueError("mutation polynomial with coding real (flip_bit acts on bits)")
+        if self.mut_eta_final is not None and self.coding != "real":
+            raise ValueError("mut_eta_final with coding real (the binary coding's flip_bit has no index)")
         if self.selection == "roulette" and self.fitness != "penalty":
             raise ValueError("fitness penalty with selection roulette (roulette needs one positive value)")
         if self.elitism == "elites" and self.n_elites >= self.population:
@@ -269,6 +276,15 @@ def _elitism_arrays(options, parents: _Population, kids: _Population) -> _Popula
     return kids
 
 
+def mut_eta(options, gen: int) -> float:
+    """The polynomial mutation's distribution index at generation gen (1..G): mut_eta, or with
+    mut_eta_final eta_g = mut_eta (mut_eta_final / mut_eta)^((g - 1) / (G - 1))."""
+    if options.mut_eta_final is None or options.generations == 1:
+        return options.mut_eta
+    t = (gen - 1) / (options.generations - 1)
+    return options.mut_eta * (options.mut_eta_final / options.mut_eta) ** t
+
+
 def _generations_real(problem, options, run: _Run, rng: np.random.Generator, progress) -> int:
     """The loop of the module docstring on arrays (coding real), numpy's generator drawing;
     returns the last generation started."""
@@ -290,7 +306,7 @@ def _generations_real(problem, options, run: _Run, rng: np.random.Generator, pro
         else:
             idx = ops.sel_tournament(rng, ops.key_ranks(pop.W), N, options.tournament_size)
         Y = ops.cx_sbx_bounded(rng, pop.Y[idx], options.cx_probability, options.cx_eta) if n > 1 else pop.Y[idx]
-        Y = ops.mut_polynomial_bounded(rng, Y, options.mutation_probability, options.mut_eta)
+        Y = ops.mut_polynomial_bounded(rng, Y, options.mutation_probability, mut_eta(options, gen))
         pop = _elitism_arrays(options, pop, evaluated(Y))
         record(pop, gen, N)
         row = run.logbook[-1]
