@@ -5,9 +5,9 @@ ipopt and grid (solvers/*.yaml); one comparison report per case in OUT/case1..3,
 trajectory to its optimum in OUT/case3/trajectory, and OUT/index.md + index.html linking and
 summarizing them beside the paper's Tables 6-8, and the same trajectory through one via point
 (the line's midpoint lifted by VIA_LIFT_M: a curve of the paper's eq. 9) in OUT/case3/trajectory-via.
-Cases run in parallel processes (--jobs N: this one and N - 1 workers), the costliest first
-(COST_ORDER) and in this process, whose imports are done; the reports depend neither on the order
-nor on --jobs. Figures are PNG only unless ``--formats png,svg`` (posture_opt/plotting/save.py says
+Cases run in parallel processes (--jobs N: this one and N - 1 workers, forked on Linux with the
+inputs loaded, one batch thread each), the costliest in the workers (split_jobs); the reports depend
+neither on the order nor on --jobs. Figures are PNG only unless ``--formats png,svg`` (posture_opt/plotting/save.py says
 why). stderr gets one whole line per finished case (its solvers' statuses and times), written by
 this process alone, so parallel cases never interleave.
 OUT is replaced atomically and checked before any solving. Exit 0 when every case has a feasible
@@ -21,6 +21,7 @@ import os
 import sys
 import threading
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import InputError
@@ -38,6 +39,10 @@ TRAJECTORY_CASE = "case3"
 # process while cases 1 and 2 follow each other in the worker (which first spends ~2 s on imports).
 COST_ORDER = ("case3", "case1", "case2")
 VIA_LIFT_M = 0.03  # the via point: the straight line's midpoint, Pz raised by this (0.05 m loses the arms' reach)
+# the via-point trajectory's figures, those its report section shows: not its joint-angle figure nor a
+# GIF (the straight trajectory's are beside it), which no report linked (1.2 s of CPU of reproduce)
+VIA_FIGURES = {"snapshots": "Side-view snapshots through the via point.",
+               "profile": "Speed and distance along the curve; the via point's time dashed."}
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -105,14 +110,17 @@ def run_case(case: str, problem, profiles, seed, folder: Path):
 def write_via_trajectory(problem, target_design, folder: Path) -> tuple[list, str]:
     """The trajectory through one via point (the midpoint, lifted) into folder/trajectory-via; (blocks, note).
 
-    Written by the trajectory package's own writers; never raises (a failure becomes the note).
+    Written by the trajectory package's own writers (its CSV, exports, summary, the VIA_FIGURES);
+    never raises (a failure becomes the note).
     """
     import shutil
 
     import numpy as np
 
     from ..report.doc import Figure, Heading, Para
-    from ..trajectory.io import write_outputs
+    from ..trajectory.exports import write_exports
+    from ..trajectory.figures import write_figures
+    from ..trajectory.io import summary_dict, write_csv, write_json
     from ..trajectory.plan import plan_trajectory
     from ..trajectory.profiles import DEFAULT_DT_S, make_profile
 
@@ -128,7 +136,13 @@ def write_via_trajectory(problem, target_design, folder: Path) -> tuple[list, st
         out.mkdir(parents=True, exist_ok=True)
         traj = plan_trajectory(problem, target_design, make_profile("trapezoid"), DEFAULT_DT_S, start_design=start,
                                via=[via])
-        write_outputs(out, problem, traj, start, target_design)
+        # trajectory.io.write_outputs' files, of the figures only those the report shows (VIA_FIGURES)
+        files = ["trajectory.csv"]
+        write_csv(out / "trajectory.csv", problem, traj)
+        files += write_exports(out, problem, traj)
+        files += write_figures(out, problem, traj, stems=tuple(VIA_FIGURES), gif=False)
+        files.append("summary.json")
+        write_json(out / "summary.json", summary_dict(problem, traj, start, target_design, files))
     except Exception as exc:  # reported, never a lost report
         shutil.rmtree(out, ignore_errors=True)
         note = f"Trajectory through a via point failed: {type(exc).__name__}: {exc}"
@@ -146,9 +160,7 @@ def write_via_trajectory(problem, target_design, folder: Path) -> tuple[list, st
             + " Files: [trajectory.csv](trajectory-via/trajectory.csv), joint states for ROS tools "
               "([joint_states.json](trajectory-via/joint_states.json), "
               "[joint_trajectory.json](trajectory-via/joint_trajectory.json)).")
-    captions = {"snapshots": "Side-view snapshots through the via point.",
-                "profile": "Speed and distance along the curve; the via point's time dashed."}
-    blocks = [heading, Para(text)] + [Figure(f"trajectory-via/{stem}", caption) for stem, caption in captions.items()
+    blocks = [heading, Para(text)] + [Figure(f"trajectory-via/{stem}", caption) for stem, caption in VIA_FIGURES.items()
                                       if (out / f"{stem}.png").is_file()]  # the figures written
     note = (f"A second case-3 trajectory passes one via point ({where}) at t = {traj.t_s[k]:.2f} s "
             f"({'all steps ok' if not bad else f'{bad} steps not ok'}).")
@@ -176,13 +188,21 @@ class _CaseProgress:
             sys.stderr.flush()
 
 
+# case -> (problem, profiles) of this run, set before the worker processes are forked: a forked
+# worker starts with the imports done and the inputs loaded (a spawned one loads them from the paths)
+_LOADED: dict = {}
+# the start method of the workers: fork where it is safe (Linux: the pool is forked before any thread of
+# this process starts; CasADi's thread map joins its threads within each call), else spawn
+START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
+
+
 def _run_case_in_worker(case, problem_path, solver_paths, seed, folder):
-    problem, profiles = load_inputs(problem_path, solver_paths)
+    problem, profiles = _LOADED[case] if case in _LOADED else load_inputs(problem_path, solver_paths)
     return run_case(case, problem, profiles, seed, Path(folder))
 
 
 def _init_worker(formats) -> None:
-    """A spawned process starts with the library's figure formats: this run's, for every case it solves."""
+    """A worker process starts with the library's figure formats: this run's, for every case it solves."""
     from ..plotting.save import set_formats
 
     set_formats(formats)
@@ -194,18 +214,29 @@ def by_cost(jobs_in) -> list:
     return sorted(jobs_in, key=lambda job: rank.get(job[0], len(rank)))
 
 
+def split_jobs(jobs_in, jobs: int) -> tuple[list, list]:
+    """(the workers' jobs, this process's jobs) for ``jobs`` processes: jobs - 1 worker processes
+    (at most one per case but this process's) take the costliest cases, one each, in COST_ORDER;
+    this process takes the rest, one after the other. With forked workers (START_METHOD) every
+    process starts at once with everything loaded, so the costliest case alone on one core
+    (case 3: 6.5 s of CPU) and cases 1 and 2 after each other on the other (3.7 + 3.3 s) end
+    nearly together."""
+    order = by_cost(jobs_in)
+    n_workers = max(0, min(jobs - 1, len(order) - 1))
+    return order[:n_workers], order[n_workers:]
+
+
 def run_all(jobs_in, seed, folder: Path, jobs: int):
-    """Every case: in this process when jobs == 1; else this process takes the costliest case (its
-    imports and inputs are loaded already: a worker would spend seconds on them first) while
-    jobs - 1 worker processes (spawned) take the others in COST_ORDER. Returns what run_case
-    returned for each case, in the order of jobs_in."""
+    """Every case: in this process when jobs == 1; else jobs - 1 worker processes take the
+    costliest cases and this process the others (split_jobs). Returns what run_case returned
+    for each case, in the order of jobs_in."""
     from ..plotting.save import current_formats
 
     report = _CaseProgress(len(jobs_in))
-    order = by_cost(jobs_in)
-    if jobs <= 1 or len(order) == 1:
+    to_workers, own = split_jobs(jobs_in, jobs)
+    if not to_workers:
         done = {}
-        for case, problem, profiles, _ in order:
+        for case, problem, profiles, _ in own:
             done[case] = run_case(case, problem, profiles, seed, folder / case)
             report(case, done[case])
         return [done[case] for case, *_ in jobs_in]
@@ -214,19 +245,22 @@ def run_all(jobs_in, seed, folder: Path, jobs: int):
         case, problem, profiles, _ = job
         return case, str(problem.path), [str(p.path) for p in profiles], seed, str(folder / case)
 
-    ctx = multiprocessing.get_context("spawn")  # no fork of a process holding CasADi and threads
-    pool = ctx.Pool(processes=min(jobs - 1, len(order) - 1), initializer=_init_worker,
-                    initargs=(current_formats(),))
+    _LOADED.update({case: (problem, profiles) for case, problem, profiles, _ in jobs_in})
     try:
-        # the pool hands tasks out in submission order (the costlier first); its callbacks run in the
-        # pool's result thread, this process's own case in this thread: _CaseProgress writes one whole
-        # line at a time under its lock
+        pool = multiprocessing.get_context(START_METHOD).Pool(processes=len(to_workers), initializer=_init_worker,
+                                                             initargs=(current_formats(),))
+    finally:
+        _LOADED.clear()  # the workers have their copy (forked) or load the paths (spawned)
+    try:
+        # the callbacks run in the pool's result thread, this process's cases in this thread:
+        # _CaseProgress writes one whole line at a time under its lock
         pending = {job[0]: pool.apply_async(_run_case_in_worker, task(job),
                                             callback=lambda done, case=job[0]: report(case, done))
-                   for job in order[1:]}
-        own = order[0][0]
-        done = {own: _run_case_in_worker(*task(order[0]))}  # the worker's code, so that a case runs one way
-        report(own, done[own])
+                   for job in to_workers}
+        done = {}
+        for case, problem, profiles, _ in own:
+            done[case] = run_case(case, problem, profiles, seed, folder / case)  # as a worker runs it
+            report(case, done[case])
         done.update((case, r.get()) for case, r in pending.items())
         pool.close()
         return [done[case] for case, *_ in jobs_in]
@@ -235,6 +269,25 @@ def run_all(jobs_in, seed, folder: Path, jobs: int):
         raise
     finally:
         pool.join()
+
+
+@contextmanager
+def one_thread_each(jobs: int):
+    """With several processes, each evaluates its batches on one thread (POSTURE_OPT_THREADS=1, read by
+    fastcall.default_threads when a problem is loaded): the processes already fill the cores, and two
+    threads per process on 2 cores only switch. The variable is given back afterwards."""
+    if jobs <= 1:
+        yield
+        return
+    saved = os.environ.get("POSTURE_OPT_THREADS")
+    os.environ["POSTURE_OPT_THREADS"] = "1"
+    try:
+        yield
+    finally:
+        if saved is None:
+            os.environ.pop("POSTURE_OPT_THREADS", None)
+        else:
+            os.environ["POSTURE_OPT_THREADS"] = saved
 
 
 def run(args) -> int:
@@ -249,16 +302,17 @@ def run(args) -> int:
     if jobs is not None and jobs < 1:
         raise InputError("command line", "--jobs", "a positive number of processes", str(jobs))
     formats = figure_formats(args)  # a bad --formats fails here, before any solving
-    jobs_in = inputs(find_root(args.root))
     if jobs is None:
-        jobs = min(len(jobs_in), os.cpu_count() or 1)
-    stage = prepare_stage(args.out)  # an unwritable OUT fails here, before any solving
-    with formats, atomic_dir(args.out, stage) as folder:
-        done = run_all(jobs_in, args.seed, folder, jobs)
-        cases = [(case, build_comparison(problem, results, args.seed, wall, statics))
-                 for (case, problem, _, _), (results, wall, _, statics) in zip(jobs_in, done)]
-        traj_note = " ".join(note for _, _, note, _ in done if note)
-        write_index(folder, cases, time.perf_counter() - t0, args.seed, traj_note, jobs)
+        jobs = min(len(CASES), os.cpu_count() or 1)
+    with one_thread_each(jobs):
+        jobs_in = inputs(find_root(args.root))  # the problems' batch callers take their threads here
+        stage = prepare_stage(args.out)  # an unwritable OUT fails here, before any solving
+        with formats, atomic_dir(args.out, stage) as folder:
+            done = run_all(jobs_in, args.seed, folder, jobs)
+            cases = [(case, build_comparison(problem, results, args.seed, wall, statics))
+                     for (case, problem, _, _), (results, wall, _, statics) in zip(jobs_in, done)]
+            traj_note = " ".join(note for _, _, note, _ in done if note)
+            write_index(folder, cases, time.perf_counter() - t0, args.seed, traj_note, jobs)
     wall = time.perf_counter() - t0
     for case, c in cases:
         print(f"\n{case}: {c.problem.name}, {c.problem.objective.sense} {c.problem.objective.name}, "

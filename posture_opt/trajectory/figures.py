@@ -19,6 +19,7 @@ Steps with problems (status not "ok") are marked in red.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -275,15 +276,17 @@ def write_gif(path, problem, traj, *, dpi: int = GIF_DPI) -> int:
 FIGURES = {"profile": figure_profile, "snapshots": figure_snapshots, "joints": figure_joints}
 
 
-def write_figures(out_dir, problem, traj) -> list[str]:
-    """Every figure as PNG (and SVG where the formats in force hold it; byte-stable across runs:
-    plotting.save), and the GIF, into out_dir.
+def write_figures(out_dir, problem, traj, stems=None, gif: bool = True) -> list[str]:
+    """The figures ``stems`` (default: every one of FIGURES) as PNG (and SVG where the formats in
+    force hold it; byte-stable across runs: plotting.save), and the GIF unless ``gif`` is False,
+    into out_dir.
 
     Returns the file names written.
     """
     names = []
-    for stem, make in FIGURES.items():
-        names += [p.name for p in save_figure(make(problem, traj), out_dir, stem, dpi=130)]
-    write_gif(out_dir / "side_view.gif", problem, traj)
-    names.append("side_view.gif")
+    for stem in FIGURES if stems is None else stems:
+        names += [p.name for p in save_figure(FIGURES[stem](problem, traj), out_dir, stem, dpi=130)]
+    if gif:
+        write_gif(Path(out_dir) / "side_view.gif", problem, traj)
+        names.append("side_view.gif")
     return names
