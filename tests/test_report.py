@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import shutil
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -492,7 +493,7 @@ def fast_figures(monkeypatch):
     import posture_opt.trajectory.figures as traj_figs
 
     monkeypatch.setattr(figs, "save", _tiny_save)
-    monkeypatch.setattr(traj_figs, "write_figures", lambda out_dir, problem, traj: [])
+    monkeypatch.setattr(traj_figs, "write_figures", lambda out_dir, problem, traj, **kw: [])
 
 
 def small_root(root: Path) -> Path:
@@ -563,7 +564,7 @@ def _fast_worker(*args):
     import posture_opt.trajectory.figures as traj_figs
 
     figs.save = _tiny_save
-    traj_figs.write_figures = lambda out_dir, problem, traj: []
+    traj_figs.write_figures = lambda out_dir, problem, traj, **kw: []
     return _REAL_WORKER(*args)
 
 
@@ -589,6 +590,31 @@ def test_reproduce_jobs_1_and_2_identical(tmp_path, monkeypatch, fast_figures):
     for name in names:
         assert (outs[1] / name).read_bytes() == (outs[2] / name).read_bytes(), name
     assert json.loads((outs[2] / "timings.json").read_text())["processes"] == 2
+
+
+@pytest.mark.parametrize("jobs, workers, own", [(1, [], ["case3", "case1", "case2"]),
+                                                (2, ["case3"], ["case1", "case2"]),
+                                                (3, ["case3", "case1"], ["case2"]), (8, ["case3", "case1"], ["case2"])])
+def test_reproduce_splits_the_cases(jobs, workers, own):
+    """The workers take the costliest cases, one each; this process the rest, and always one."""
+    jobs_in = [(case, None, None, None) for case in reproduce_cmd.CASES]
+    to_workers, mine = reproduce_cmd.split_jobs(jobs_in, jobs)
+    assert [j[0] for j in to_workers] == workers and [j[0] for j in mine] == own
+
+
+def test_reproduce_one_batch_thread_per_process(monkeypatch):
+    from posture_opt.fastcall import default_threads
+
+    monkeypatch.setenv("POSTURE_OPT_THREADS", "2")
+    with reproduce_cmd.one_thread_each(2):
+        assert default_threads() == 1
+    assert os.environ["POSTURE_OPT_THREADS"] == "2"
+    monkeypatch.delenv("POSTURE_OPT_THREADS")
+    with reproduce_cmd.one_thread_each(1):
+        assert "POSTURE_OPT_THREADS" not in os.environ
+    with reproduce_cmd.one_thread_each(3):
+        assert os.environ["POSTURE_OPT_THREADS"] == "1"
+    assert "POSTURE_OPT_THREADS" not in os.environ
 
 
 def test_reproduce_missing_files_is_input_error(tmp_path, no_solving):

@@ -296,6 +296,10 @@ def test_reproduce_via_trajectory(problem, tmp_path):
     assert v["design"]["Pz"] == pytest.approx(mid[1] + reproduce.VIA_LIFT_M, abs=1e-12)
     assert v["error_si"] < 1e-9 and summary["ok"]
     assert {"joint_states.json", "joint_trajectory.json", "snapshots.png", "profile.png"} <= set(summary["files"])
+    # the figures its report section shows, no others (the joints figure and GIF are the straight line's only)
+    assert sorted(p.name for p in out.glob("*.png")) == sorted(f"{s}.png" for s in reproduce.VIA_FIGURES)
+    assert not (out / "side_view.gif").exists() and all(f in summary["files"] or f == "summary.json"
+                                                         for f in (p.name for p in out.iterdir()))
     assert blocks[0].text == "Trajectory through a via point" and "via point" in note
     assert all((tmp_path / f"{b.stem}.png").exists() for b in blocks if hasattr(b, "stem"))
 

@@ -249,8 +249,9 @@ def run_all(jobs_in, seed, folder: Path, jobs: int):
     try:
         pool = multiprocessing.get_context(START_METHOD).Pool(processes=len(to_workers), initializer=_init_worker,
                                                              initargs=(current_formats(),))
-    finally:
-        _LOADED.clear()  # the workers have their copy (forked) or load the paths (spawned)
+    except BaseException:
+        _LOADED.clear()
+        raise
     try:
         # the callbacks run in the pool's result thread, this process's cases in this thread:
         # _CaseProgress writes one whole line at a time under its lock
@@ -258,9 +259,9 @@ def run_all(jobs_in, seed, folder: Path, jobs: int):
                                             callback=lambda done, case=job[0]: report(case, done))
                    for job in to_workers}
         done = {}
-        for case, problem, profiles, _ in own:
-            done[case] = run_case(case, problem, profiles, seed, folder / case)  # as a worker runs it
-            report(case, done[case])
+        for job in own:
+            done[job[0]] = _run_case_in_worker(*task(job))  # the workers' code, so that a case runs one way
+            report(job[0], done[job[0]])
         done.update((case, r.get()) for case, r in pending.items())
         pool.close()
         return [done[case] for case, *_ in jobs_in]
@@ -269,6 +270,7 @@ def run_all(jobs_in, seed, folder: Path, jobs: int):
         raise
     finally:
         pool.join()
+        _LOADED.clear()
 
 
 @contextmanager
