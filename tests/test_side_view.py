@@ -100,3 +100,28 @@ def test_figure_writes_valid_png_and_svg(problem, tmp_path):
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert labels[:3] == list(DESIGNS)
     assert {"right limbs", "left limbs", "COG", "contact force"} <= set(labels)
+
+
+def test_write_png_is_savefigs_pixels_in_rgb(problem, tmp_path):
+    """plotting.save.write_png (one draw, RGB) against matplotlib's savefig (two layout passes,
+    RGBA) on a constrained-layout figure: the same size and pixels, the dpi tag, the same bytes
+    when written again, the figure's dpi given back."""
+    from PIL import Image
+
+    from posture_opt.plotting.save import save_figure, write_png
+
+    postures = [(name, *_posture(problem, d)) for name, d in DESIGNS.items()]
+    ref, mine = figure_posture(problem, postures, "three postures"), figure_posture(problem, postures, "three postures")
+    ref.savefig(tmp_path / "ref.png", dpi=110)
+    dpi0 = mine.dpi
+    write_png(mine, tmp_path / "mine.png", 110)
+    assert mine.dpi == dpi0
+    a, b = Image.open(tmp_path / "ref.png"), Image.open(tmp_path / "mine.png")
+    assert b.mode == "RGB" and a.size == b.size and round(b.info["dpi"][0]) == 110
+    assert np.array_equal(np.asarray(a.convert("RGB")), np.asarray(b))
+    assert np.asarray(a)[..., 3].min() == 255  # savefig's alpha was opaque everywhere: nothing lost
+    again = figure_posture(problem, postures, "three postures")
+    paths = save_figure(again, tmp_path / "f", "again", dpi=110, formats=("png", "svg"))
+    assert [p.name for p in paths] == ["again.png", "again.svg"]
+    assert paths[0].read_bytes() == (tmp_path / "mine.png").read_bytes()
+    assert ET.parse(paths[1]).getroot().tag == "{http://www.w3.org/2000/svg}svg"
