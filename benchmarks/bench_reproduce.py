@@ -18,7 +18,7 @@ objective value of every case and solver in results.json, this tree's ``--jobs 1
 and the grid must agree to 1e-9; GA values may differ where the GA changed: listed).
 
 Usage: python benchmarks/bench_reproduce.py [--tree DIR] [--python PY] --old-tree /tmp/base54
---old-python /tmp/venv54/bin/python [--repeat 2] [--out reports/bench/reproduce.md]
+--old-python /tmp/venv54/bin/python [--repeat 3] [--out reports/bench/reproduce.md]
 """
 
 from __future__ import annotations
@@ -109,7 +109,7 @@ def main(argv=None) -> int:
     ap.add_argument("--python", default=sys.executable)
     ap.add_argument("--old-tree", required=True)
     ap.add_argument("--old-python", required=True)
-    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", default=str(ROOT / "reports" / "bench" / "reproduce.md"))
     args = ap.parse_args(argv)
     tree, old = Path(args.tree).resolve(), Path(args.old_tree).resolve()

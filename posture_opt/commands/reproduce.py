@@ -33,10 +33,11 @@ from .compare import add_formats_option, figure_formats, load_inputs
 CASES = ("case1", "case2", "case3")
 PROFILES = ("sga-paper", "ga-tuned", "cmaes", "ipopt", "grid")
 TRAJECTORY_CASE = "case3"
-# the cases by their cost, the costliest first: measured at seed 0 (2026-12, one process, s of CPU):
+# the cases by their cost, the costliest first: measured at seed 0 (2026-12, one process, s of CPU,
+# before the via trajectory lost its joints figure and GIF and the PNGs their second layout pass):
 # case 3 8.2 (solving 1.8, its report's figures and two trajectories' figures 4.1, two GIFs 1.1),
-# case 1 3.6 (solving 1.2, figures 1.8), case 2 3.2 (0.9, 1.8). Under --jobs 2, case 3 runs in this
-# process while cases 1 and 2 follow each other in the worker (which first spends ~2 s on imports).
+# case 1 3.6 (solving 1.2, figures 1.8), case 2 3.2 (0.9, 1.8). Under --jobs 2, case 3 runs in the
+# (forked) worker while cases 1 and 2 follow each other in this process (split_jobs).
 COST_ORDER = ("case3", "case1", "case2")
 VIA_LIFT_M = 0.03  # the via point: the straight line's midpoint, Pz raised by this (0.05 m loses the arms' reach)
 # the via-point trajectory's figures, those its report section shows: not its joint-angle figure nor a
