@@ -219,9 +219,9 @@ def split_jobs(jobs_in, jobs: int) -> tuple[list, list]:
     """(the workers' jobs, this process's jobs) for ``jobs`` processes: jobs - 1 worker processes
     (at most one per case but this process's) take the costliest cases, one each, in COST_ORDER;
     this process takes the rest, one after the other. With forked workers (START_METHOD) every
-    process starts at once with everything loaded, so the costliest case alone on one core
-    (case 3: 6.5 s of CPU) and cases 1 and 2 after each other on the other (3.7 + 3.3 s) end
-    nearly together."""
+    process starts at once with everything loaded, so the costliest case alone on one core and
+    cases 1 and 2 after each other on the other end at about the same time (COST_ORDER's costs;
+    a spawned worker would first spend ~2 s on its imports)."""
     order = by_cost(jobs_in)
     n_workers = max(0, min(jobs - 1, len(order) - 1))
     return order[:n_workers], order[n_workers:]
