@@ -30,7 +30,9 @@ from .report.paper import source_of
 from .report.push import push_rows
 from .report.statics_data import fixed_force_block, posture_list, push_block, statics_of
 from .summary import design_dict
+from .statics.settings import GRAVITY
 
+NO_CASE_FILE = "no such file"
 CASE_FILES = (("case 1", "paper-case1.yaml"), ("case 2", "paper-case2.yaml"), ("case 3", "paper-case3.yaml"))
 FORCES_FILE = "paper-initial.yaml"  # the fixed forces (the paper's Table 2) examined beside a push problem
 
@@ -89,7 +91,7 @@ def load_companions(pm, forces_file: str = FORCES_FILE, case_files=CASE_FILES) -
     for label, name in case_files:
         path = folder / name
         if not path.is_file():
-            cases.append((label, path, None, "no such file"))
+            cases.append((label, path, None, NO_CASE_FILE))
             continue
         cp = load_problem(path)
         if not same_design_vars(cp, pm):
@@ -168,11 +170,14 @@ def compute_statics(c: Comparison, profiles=(), seed=None, companions: Companion
     if not push_kind:
         return replace(c, statics=dict(out, wall_time_s=time.perf_counter() - t0))
     # the push is computed with the problem's own settings
-    out.update(weight_N=float(p.weight_N), weight_source="problem file", cone=p.statics.friction_cone,
+    under_gravity = getattr(p, "gravity_mps2", None) is not None
+    out.update(weight_N=float(p.weight_N), weight_source=GRAVITY if under_gravity else "problem file",
+               cone=p.statics.friction_cone,
                push_direction=list(p.statics.push_direction))
     c = replace(c, sources=companions.sources(p))
     out["cases"] = case_optima(p, companions, profiles, seed, st_p)
-    out["push_table"] = push_rows(c, out, out["cases"])
+    # a case with no file beside the problem (a robot other than the paper's) has no row in the push table
+    out["push_table"] = push_rows(c, out, [k for k in out["cases"] if k.get("note") != NO_CASE_FILE])
     out["wall_time_s"] = time.perf_counter() - t0
     return replace(c, statics=out)
 

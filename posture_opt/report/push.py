@@ -201,6 +201,6 @@ def optimum_set_sentence(c, os_: dict | None) -> str:
     if ch and ch["reachable"]:
         text += (f" Check: at {ch['reachable']} of {ch['n']} random postures with {v} in that interval (the others "
                  f"out of reach) the largest push is F* within {ch['max_deviation_N']:.1e} N. Solvers may therefore "
-                 "report different designs of the same push; a tie-break (e.g. the least torque ratio at the "
-                 "largest push) would be a second objective.")
+                 "report different designs of the same push; a problem file's `tie_break` (most upright, "
+                 "least joint motion) chooses one posture within the set.")
     return text
