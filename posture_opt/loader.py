@@ -82,9 +82,6 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
         if c.closure == "point" and any(t.moment_Nm):
             raise doc.error(("contacts", c.name, "moment_Nm"), f"no moment at point contact '{c.name}' (a point "
                             "contact transmits a force only)", str(list(t.moment_Nm)))
-        if c.closure == "point" and spec.forces == "equilibrium":
-            raise doc.error(("forces",), "forces: fixed with point contacts (the statics program models surface "
-                            "contacts' wrenches)", f"forces: equilibrium and point contact '{c.name}'")
         targets.append(ContactTarget(c.name, c.limb, np.array(t.position_m, float), rpy,
                                      np.array(spatial.euler_xyz(*rpy)).astype(float),
                                      np.array(t.force_N if t.force_N is not None else (0.0, 0.0, 0.0), float),

@@ -2,7 +2,8 @@
 
 Variables x = (d, q, w): the design d, the joint angles q, and the local contact wrenches w
 (posture_opt/statics/rows.py: per contact (f, m) in its own frame, f only at the palms). With
-pose(d) the body pose, T_c = problem.f('fk')(pose, q), p_cog = pose[:3] (under gravity the
+pose(d) the body pose, T_c = problem.f('fk')(pose, q) (a point contact's rotation R_c the target
+frame's: statics/contacts.py point_normal_frames), p_cog = pose[:3] (under gravity the
 whole-body COM problem.f('com')(pose, q), with the robot's weight; torque_map has the weights' torques):
 
     maximize    P(pose, q, w) = -d_push . sum_palms R_c f_c            the push [N]
@@ -53,6 +54,7 @@ import numpy as np
 from . import nlp as nlp_mod
 from .base import sense_sign
 from .smooth import SmoothOps
+from ..statics.contacts import point_normal_frames
 from ..statics.rows import local_slices, statics_rows
 
 
@@ -174,6 +176,8 @@ def _compile_push_nlp(problem, options, profile_file: str, balanced: bool = Fals
 
     T = problem.f("fk")(pose, q)
     T = list(T) if isinstance(T, (tuple, list)) else [T]
+    for k, R_target in point_normal_frames(problem):  # the cone about the environment's normal
+        T[k] = ca.vertcat(ca.horzcat(ca.DM(R_target), T[k][:3, 3]), ca.DM([[0.0, 0.0, 0.0, 1.0]]))
     # the weight at the body point, or under gravity at the whole-body COM (torque_map then has the weights' torques)
     p_cog = problem.f("com")(pose, q) if problem.gravity_mps2 is not None else pose[:3]
     rows = statics_rows(spec, T, p_cog, w, weight, direction)

@@ -184,7 +184,7 @@ def to_json(problem, spec, design, cfg, res) -> dict:
         "push_N": res["push_N"], "push_source": _push_source(cfg, res),
         "push_direction": spec.push_direction.tolist(), "cone": spec.cone, "torsion_bounded": spec.torsion,
         "settings_source": dict(cfg.sources),
-        "contacts": [{"name": c.name, "kind": c.kind, "mu": c.mu,
+        "contacts": [{"name": c.name, "kind": c.kind, "closure": c.closure, "mu": c.mu,
                       "support_m": [2 * c.half_length_m, 2 * c.half_width_m] if c.surface else None}
                      for c in spec.contacts],
         "forces": problem.forces,
@@ -233,7 +233,9 @@ def render_text(doc: dict) -> str:
     dist = doc["distribution"]
     L += ["", f"distributed wrenches ({dist['objective']}) under {doc['push_N']:g} N: " + _status_line(dist)]
     if dist["status"] == "optimal":
-        rows = [[c["name"], *(f"{v:.2f}" for v in c["force_N"]), *(f"{v:.2f}" for v in c["moment_Nm"]),
+        point = {c["name"] for c in doc["contacts"] if c["closure"] == "point"}  # a force only: no moment
+        rows = [[c["name"], *(f"{v:.2f}" for v in c["force_N"]),
+                 *(["-"] * 3 if c["name"] in point else [f"{v:.2f}" for v in c["moment_Nm"]]),
                  _fmt(c["friction_use"], ".2f"),
                  "-" if c.get("cop_local_m") is None else ", ".join(f"{v:.3f}" for v in c["cop_local_m"])]
                 for c in dist["contacts"]]

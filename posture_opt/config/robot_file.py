@@ -103,6 +103,13 @@ class ContactSpec(_Placed):
     rpy_deg: vec3(Angle_deg) = (0.0, 0.0, 0.0)
     support_rectangle: SupportRectangle | None = None
 
+    @model_validator(mode="after")
+    def _point_has_no_rectangle(self):
+        if self.closure == "point" and self.support_rectangle is not None:
+            raise ValueError("a point contact without support_rectangle (closure: point takes a force only: "
+                             "no moment, no centre of pressure; a foot is closure: surface)")
+        return self
+
 
 class RobotFile(Strict):
     name: str

@@ -64,6 +64,8 @@ def contacts_table(problem) -> Table:
         rpy = ", ".join(f"{math.degrees(a):g}" for a in t.rpy_rad)
         f = "solved from equilibrium" if solved else "(" + ", ".join(f"{x:g}" for x in t.force_N) + ")"
         m = "solved from equilibrium" if solved else "(" + ", ".join(f"{x:g}" for x in t.moment_Nm) + ")"
+        if c.closure == "point":  # a force only
+            m = "none (point contact)"
         rows.append((c.name, c.limb, f"({pos})", f"({rpy})", f, m))
     return Table(("Contact", "Limb", "Position [m]", "Roll, pitch, yaw [deg]", "Force on robot [N]", "Moment [Nm]"),
                  tuple(rows), "llllll", "Contacts, fixed in the world, and the fixed wrenches", key="contacts")

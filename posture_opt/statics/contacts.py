@@ -5,8 +5,12 @@ Conventions (every quantity in the world frame {I} unless its name says otherwis
 - A contact wrench ``w_c = (f_c, m_c)`` [N, Nm] is what the environment (ground, object) applies
   TO the robot, at the contact point ``p_c`` (the origin of the contact frame), exactly as the
   problem file's fixed ``force_N`` / ``moment_Nm``. ``W`` is (6, n_contacts), robot-contact order.
-- Contact frame rotation ``R_world_c`` comes from ``problem.f('fk')`` at the posture. Its +z axis
-  is the contact normal ``n_c``: the direction in which the environment may push on the robot.
+- Contact frame rotation ``R_world_c``: its +z axis is the contact normal ``n_c``, the direction in
+  which the environment may push on the robot. A surface contact (``closure: surface``) takes it
+  from ``problem.f('fk')`` at the posture (the closure makes it the target's). A point contact
+  (``closure: point``) closes its position only: its link frame may turn anywhere, so its cone
+  is about the environment's normal, the target frame's (the problem file's ``rpy_deg``,
+  ``problem.contacts[k].R_world``): the same frame a surface contact has once closed.
   Soles: flat frames, n = +z (the ground pushes up). Palms: the frame is pitched -90 deg, its z
   axis points back along the hand, n = -x (the object pushes the palm backwards).
   Local components ``f_c^local = R_world_c^T f_c`` (and the same for m) are in that frame.
@@ -21,7 +25,8 @@ Conventions (every quantity in the world frame {I} unless its name says otherwis
   ``tau_gravity_Nm`` = problem.f('gravity_torques') joins every torque row below.
 - Surface contacts (those with a support rectangle: the soles) carry a moment; the rectangle is
   centred on the contact point, its length along the frame's x, its width along y. Contacts
-  without one (the palms) are point contacts: m_c = 0.
+  without one (the paper's palms, and every ``closure: point`` contact, which may not have one)
+  take a force only: m_c = 0, three unknowns, no CoP and no torsion.
 
 Whole-body static equilibrium (the 6 floating-base rows; limbs are massless, MODEL.md)::
 
@@ -59,6 +64,7 @@ class ContactModel:
     half_width_m: float | None  # along y
     pushes: bool  # the object acts here (the push is measured over these contacts)
     chain: tuple[int, ...]  # joint indices from the base to this contact: the columns J_c may fill
+    closure: str = "surface"  # the robot file's: "point" closes the position only (normal: the target's)
 
     @property
     def surface(self) -> bool:
@@ -115,13 +121,18 @@ def statics_spec(problem, cone: str = "pyramid", push_direction=(1.0, 0.0, 0.0),
         size = support.get(rc.name, support.get(rc.kind))
         if size is None and rc.support_length_m is not None:
             size = (rc.support_length_m, rc.support_width_m)
+        if size is not None and rc.closure == "point":
+            raise InputError("command line", f"support rectangle of {rc.name}",
+                             "none (a point contact takes a force only: no moment, no centre of pressure)",
+                             str(tuple(size)))
         if size is not None:
             size = tuple(float(s) for s in size)
             if len(size) != 2 or not all(math.isfinite(s) and s > 0 for s in size):
                 raise InputError("command line", f"support rectangle of {rc.name}",
                                  "a positive length and width in m", str(size))
         models.append(ContactModel(rc.name, rc.kind, float(m), size[0] / 2 if size else None,
-                                   size[1] / 2 if size else None, rc.kind == "palm", tuple(rc.chain)))
+                                   size[1] / 2 if size else None, rc.kind == "palm", tuple(rc.chain),
+                                   rc.closure))
     if not any(c.pushes for c in models):
         raise InputError(str(problem.path), "contacts", "at least one palm contact (where the object acts)",
                          "none")
@@ -151,7 +162,8 @@ def resolve_weight(problem, weight_N=None) -> float:
 class PostureData:
     """Kinematics of one posture (numbers): the inputs of the statics programs.
 
-    pose (6,) m/rad; q (n_joints,) rad; p_cog_m (3,); R_world_c (n_c, 3, 3); p_world_c (n_c, 3) m;
+    pose (6,) m/rad; q (n_joints,) rad; p_cog_m (3,); R_world_c (n_c, 3, 3) the contact frames'
+    rotations (a point contact's: its target's, :func:`point_normal_frames`); p_world_c (n_c, 3) m;
     J_c (n_c, 6, n_joints) rows [linear; angular] at the contact point, world;
     tau_max_Nm (n_joints,); ik_ok: the IK reached every contact target (False: q is the IK's
     best effort and the contact frames are not where the problem puts them); tau_gravity_Nm
@@ -193,11 +205,14 @@ def posture_data(problem, pose, q, ik_ok: bool = True) -> PostureData:
     J = problem.f("jacobians")(pose, q)
     T = [np.array(t) for t in (T if isinstance(T, (tuple, list)) else [T])]
     J = [np.array(j) for j in (J if isinstance(J, (tuple, list)) else [J])]
+    R = np.array([t[:3, :3] for t in T])
+    for k, R_target in point_normal_frames(problem):
+        R[k] = R_target
     p_cog, tau_g = pose[:3].copy(), None
     if "com" in problem.functions:  # under gravity: the whole-body COM and the weights' torques
         p_cog = np.array(problem.f("com")(pose, q)).ravel()
         tau_g = np.array(problem.f("gravity_torques")(pose, q)).ravel()
-    return PostureData(pose, q, p_cog, np.array([t[:3, :3] for t in T]), np.array([t[:3, 3] for t in T]),
+    return PostureData(pose, q, p_cog, R, np.array([t[:3, 3] for t in T]),
                        np.array(J), problem.torque_max_Nm.astype(float), bool(ik_ok), tau_g)
 
 
@@ -213,6 +228,7 @@ class PostureBatch:
     def __init__(self, problem):
         self.n_c, self.n = len(problem.robot.contacts), problem.robot.n_joints
         self.tau_max = problem.torque_max_Nm.astype(float)
+        self.point_normals = point_normal_frames(problem)
         pose, q = ca.SX.sym("pose", 6), ca.SX.sym("q", self.n)
         T, J = problem.f("fk")(pose, q), problem.f("jacobians")(pose, q)
         T, J = (list(v) if isinstance(v, (tuple, list)) else [v] for v in (T, J))
@@ -233,12 +249,22 @@ class PostureBatch:
         out = np.array(self._maps[N](poses.T, qs.T)).T  # (N, 16 n_c + 6 n n_c)
         k, kj = 16 * self.n_c, 16 * self.n_c + 6 * self.n * self.n_c
         T = out[:, :k].reshape(N, self.n_c, 4, 4).transpose(0, 1, 3, 2)  # undo the column-major vec
+        for c, R_target in self.point_normals:
+            T[:, c, :3, :3] = R_target
         J = out[:, k:kj].reshape(N, self.n_c, self.n, 6).transpose(0, 1, 3, 2)
         cog = out[:, kj:kj + 3] if self.gravity else poses[:, :3]
         tau_g = out[:, kj + 3:] if self.gravity else [None] * N
         return [PostureData(poses[i].copy(), qs[i].copy(), cog[i].copy(), T[i, :, :3, :3].copy(),
                             T[i, :, :3, 3].copy(), J[i].copy(), self.tau_max, bool(ik_ok),
                             None if tau_g[i] is None else tau_g[i].copy()) for i in range(N)]
+
+
+def point_normal_frames(problem) -> list[tuple[int, np.ndarray]]:
+    """(contact index, R_world_target (3, 3)) of every point contact (``closure: point``): the frame
+    whose +z is its normal in the statics. Its position closes, its orientation need not, so the
+    frame is the environment's (the problem file's rpy_deg), not the link's."""
+    return [(k, np.array(t.R_world, float)) for k, (rc, t) in enumerate(zip(problem.robot.contacts, problem.contacts))
+            if rc.closure == "point"]
 
 
 def posture_at_design(problem, design) -> PostureData:
