@@ -32,7 +32,6 @@ from .report.statics_data import fixed_force_block, posture_list, push_block, st
 from .summary import design_dict
 from .statics.settings import GRAVITY
 
-NO_CASE_FILE = "no such file"
 CASE_FILES = (("case 1", "paper-case1.yaml"), ("case 2", "paper-case2.yaml"), ("case 3", "paper-case3.yaml"))
 FORCES_FILE = "paper-initial.yaml"  # the fixed forces (the paper's Table 2) examined beside a push problem
 
@@ -91,7 +90,7 @@ def load_companions(pm, forces_file: str = FORCES_FILE, case_files=CASE_FILES) -
     for label, name in case_files:
         path = folder / name
         if not path.is_file():
-            cases.append((label, path, None, NO_CASE_FILE))
+            cases.append((label, path, None, "no such file"))
             continue
         cp = load_problem(path)
         if not same_design_vars(cp, pm):
@@ -176,8 +175,9 @@ def compute_statics(c: Comparison, profiles=(), seed=None, companions: Companion
                push_direction=list(p.statics.push_direction))
     c = replace(c, sources=companions.sources(p))
     out["cases"] = case_optima(p, companions, profiles, seed, st_p)
-    # a case with no file beside the problem (a robot other than the paper's) has no row in the push table
-    out["push_table"] = push_rows(c, out, [k for k in out["cases"] if k.get("note") != NO_CASE_FILE])
+    # a case with no companion problem (no file beside it, or other design variables: another robot's
+    # problem) has no row in the push table; a case that was solved keeps its row, found or not
+    out["push_table"] = push_rows(c, out, [k for k in out["cases"] if "objective" in k])
     out["wall_time_s"] = time.perf_counter() - t0
     return replace(c, statics=out)
 
