@@ -5,6 +5,9 @@ For each contact c with chain joints C_c (base to contact), a joint is
     locked   named under the problem's ``joints.locked`` (its value in deg), or outside every
              contact chain and not named (locked at 0: it carries no contact, and a free angle
              that no row determines would leave IPOPT's problem singular)
+    designed named under ``joints.design``: a design variable, which the IK takes as given (a
+             fixed number of each chain's LM, as a locked joint) and IPOPT holds equal to its
+             design variable (backends/nlp.py)
     free     every other joint of a chain: the IK solves it
 
 The IK is square: for every contact, the free joints F_c of its chain number exactly the closure
@@ -48,6 +51,7 @@ class IKSetup:
     locked: tuple[int, ...]  # indices of the locked joints
     seed_q: np.ndarray = field(repr=False)  # (n,) [rad] the numerical IK's start (the initial posture)
     seed_open: tuple[str, ...] = ()  # contacts the seed search did not close at the initial pose
+    designed: tuple[int, ...] = ()  # indices of the designed joints, in design order (q_fix: their initial values)
 
 
 def choose_ik(doc, spec, robot: Robot, design, fixed_pose, targets, pose_expr) -> IKSetup:
@@ -64,20 +68,24 @@ def choose_ik(doc, spec, robot: Robot, design, fixed_pose, targets, pose_expr) -
                             f"[{np.degrees(lim[0]):.6g}, {np.degrees(lim[1]):.6g}] deg", f"{value} deg")
         q_fix[names[name].index] = np.radians(value)
         locked.add(names[name].index)
+    designed = tuple(v.joint for v in design if v.joint is not None)
+    for v in design:
+        if v.joint is not None:
+            q_fix[v.joint] = v.initial
     in_chains = {i for c in robot.contacts for i in c.chain}
-    locked |= {j.index for j in robot.joints if j.index not in in_chains}
+    locked |= {j.index for j in robot.joints if j.index not in in_chains and j.index not in designed}
     chains, owner = [], {}
     for c in robot.contacts:
-        free = tuple(i for i in c.chain if i not in locked)
+        free = tuple(i for i in c.chain if i not in locked and i not in designed)
         for i in free:
             if i in owner:
                 raise doc.error(("joints",), "each free joint in one contact chain (lock a shared joint under "
-                                "joints.locked: the IK solves each chain alone)",
+                                "joints.locked or design it under joints.design: the IK solves each chain alone)",
                                 f"joint '{robot.joints[i].name}' free in the chains of contacts '{owner[i]}' and "
                                 f"'{c.name}'")
             owner[i] = c.name
         chains.append(ik_numeric.ChainIK(c.name, free, c.closure))
-    _check_square(doc, robot, chains, targets, len(design), pose_expr, q_fix)
+    _check_square(doc, robot, chains, targets, design, pose_expr, q_fix)
 
     misfit = _planar_misfit(robot, spec, fixed_pose, design, targets, locked, q_fix)
     method = spec.ik
@@ -89,19 +97,23 @@ def choose_ik(doc, spec, robot: Robot, design, fixed_pose, targets, pose_expr) -
     plans = ik_mod.limb_ik_plan(robot) if method == "planar" else ()
     seed, open_contacts = q_fix.copy(), ()
     if method == "numerical":
-        start = np.where(np.isin(np.arange(robot.n_joints), sorted(locked)), q_fix, ik_numeric.nominal_q(robot))
+        start = np.where(np.isin(np.arange(robot.n_joints), sorted(locked | set(designed))), q_fix,
+                         ik_numeric.nominal_q(robot))
         seed, open_contacts = ik_numeric.solve_seed(
             robot, chains, np.asarray(fixed_pose, float), {t.name: (t.position_m, t.R_world) for t in targets},
             q_fix, start, float(spec.tolerance))
-    return IKSetup(method, plans, tuple(chains), q_fix, tuple(sorted(locked)), seed, tuple(open_contacts))
+    return IKSetup(method, plans, tuple(chains), q_fix, tuple(sorted(locked)), seed, tuple(open_contacts), designed)
 
 
-def _check_square(doc, robot: Robot, chains, targets, n_design: int, pose_expr, q_fix) -> None:
-    d = ca.SX.sym("design", n_design)
+def _check_square(doc, robot: Robot, chains, targets, design, pose_expr, q_fix) -> None:
+    d = ca.SX.sym("design", len(design))
     q = ca.SX.sym("q", robot.n_joints)
     free = {i for ch in chains for i in ch.free}
-    q_at = ca.vertcat(*[q[i] if i in free else ca.SX(float(q_fix[i])) for i in range(robot.n_joints)])
-    frames = forward_kinematics(robot, pose_expr(d), q_at)  # locked joints as numbers: their rows fold
+    q_at = [q[i] if i in free else ca.SX(float(q_fix[i])) for i in range(robot.n_joints)]
+    for k, v in enumerate(design):
+        if v.joint is not None:  # a designed joint: its design variable moves the rows it moves
+            q_at[v.joint] = d[k]
+    frames = forward_kinematics(robot, pose_expr(d), ca.vertcat(*q_at))  # locked joints as numbers: their rows fold
     by_name = {t.name: t for t in targets}
     for ch in chains:
         t = by_name[ch.contact]
@@ -114,7 +126,8 @@ def _check_square(doc, robot: Robot, chains, targets, n_design: int, pose_expr, 
                 str(doc.path), "joints",
                 f"a square IK for contact '{ch.contact}' ({ch.closure} contact: {r.shape[0]} closure rows): as many "
                 "free joints in its chain as the closure rows they and the design variables move (lock joints "
-                "under joints.locked, or change the design variables or the contact's closure)",
+                "under joints.locked, design them under joints.design, or change the design variables or the "
+                "contact's closure)",
                 f"{len(free)} free joints {free} for {len(rows)} rows {[ROW_NAMES[k] for k in rows]}",
                 doc.line(("joints",)) if "joints" in doc.data else None)
 
@@ -134,6 +147,9 @@ def _planar_misfit(robot: Robot, spec, fixed_pose, design, targets, locked, q_fi
     if point:
         return f"point contacts ({', '.join(point)}): the planar IK closes surface contacts"
     moving = {v.name for v in design}
+    on_limb = [v.name for v in design if v.joint is not None and v.joint in on_limbs]
+    if on_limb:
+        return f"designed limb joints ({', '.join(on_limb)}): the planar IK solves every limb joint"
     for key, k in (("Rx", 3), ("Rz", 5)):
         if key in moving or abs(fixed_pose[k]) > 0:
             return f"{key} moving or non-zero: the planar IK moves the body in x, z and pitch only"

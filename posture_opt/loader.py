@@ -65,6 +65,7 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
             fixed[i] = dv.initial * scale
         else:
             fixed[i] = spec.body_pose.fixed[key] * scale
+    design += _joint_design(doc, spec, robot)
 
     contact_names = [c.name for c in robot.contacts]
     for name in spec.contacts:
@@ -126,6 +127,27 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
     if prob.statics_objective:
         prob._push_objective()  # builds the statics program now: its InputErrors belong to loading
     return prob
+
+
+def _joint_design(doc, spec, robot) -> list[DesignVar]:
+    """The designed joint angles (joints.design, file order, after the pose components): each a
+    joint of the robot, its box within the joint's position limits."""
+    names = {j.name: j for j in robot.joints}
+    out = []
+    for name, dv in spec.joints.design.items():
+        where = ("joints", "design", name)
+        if name not in names:
+            raise doc.error(where, f"a joint of robot '{robot.name}' ({', '.join(names)})", f"'{name}'")
+        if name in POSE_KEYS:
+            raise doc.error(where, "a joint name other than a pose component's", f"'{name}'")
+        lim = names[name].limits_rad
+        if lim is not None and not (lim[0] <= np.radians(dv.lower) and np.radians(dv.upper) <= lim[1]):
+            raise doc.error(where, f"bounds within the joint's position limits [{np.degrees(lim[0]):.6g}, "
+                            f"{np.degrees(lim[1]):.6g}] deg", f"[{dv.lower:g}, {dv.upper:g}] deg")
+        out.append(DesignVar(name, None, float(np.radians(dv.lower)), float(np.radians(dv.upper)),
+                             float(np.radians(dv.initial)), dv.unit,
+                             joint=names[name].index))
+    return out
 
 
 def _tie_break(doc, spec, objectives):

@@ -34,12 +34,23 @@ from .model.robot import Robot, forward_kinematics, jacobian_ad
 
 @dataclass(frozen=True)
 class DesignVar:
-    name: str  # pose component: Px, Pz, Ry, ...
-    index: int  # position in the pose vector
+    name: str  # pose component (Px, Pz, Ry, ...) or, for a joint angle, the joint's name
+    index: int | None  # position in the pose vector (None: a joint angle)
     lower: float  # SI (m or rad)
     upper: float
     initial: float
     unit: str  # unit in files and reports: "m" or "deg"
+    joint: int | None = None  # a joint angle [rad]: the joint's index in the robot (index is None)
+
+    @property
+    def kind(self) -> str:
+        """"pose" (a body-pose component) or "joint" (a named joint angle)."""
+        return "pose" if self.joint is None else "joint"
+
+    @property
+    def file_key(self) -> tuple:
+        """Its key path in the problem file: ("body_pose", "design", name) or ("joints", "design", name)."""
+        return ("body_pose", "design", self.name) if self.joint is None else ("joints", "design", self.name)
 
     def to_file_units(self, value_si: float) -> float:
         """SI (m, rad) -> the file's unit (m, deg): the one conversion of a design value."""
@@ -253,18 +264,35 @@ class PostureProblem:
     initial_design = property(lambda self: self._per_variable("initial"), doc="(n_design,) initial design, SI")
 
     def pose_of(self, design) -> np.ndarray:
-        """(6,) pose in SI for a design vector (n_design,)."""
+        """(6,) pose in SI for a design vector (n_design,); designed joint angles do not enter it."""
         pose = self.fixed_pose.copy()
         for v, x in zip(self.design, np.asarray(design, float)):
-            pose[v.index] = x
+            if v.joint is None:
+                pose[v.index] = x
         return pose
 
     def pose_expr(self, design_sym):
         """(6,) SX pose whose designed components are design_sym, the rest fixed numbers."""
         return _pose_expr(self.design, self.fixed_pose, design_sym)
 
-    def design_of_pose(self, pose) -> np.ndarray:
-        return np.array([pose[v.index] for v in self.design])
+    @property
+    def joint_design(self) -> tuple[int, ...]:
+        """Positions in the design vector of the designed joint angles (design order)."""
+        return tuple(k for k, v in enumerate(self.design) if v.joint is not None)
+
+    def joint_design_of(self, design):
+        """(n_joint_design,) the designed joint angles [rad] of a design vector (numbers or SX): the
+        ``ik`` Function's ``q_design`` input."""
+        k = list(self.joint_design)
+        if isinstance(design, (ca.SX, ca.MX)):
+            return ca.vertcat(*[design[i] for i in k]) if k else ca.SX(0, 1)
+        return np.asarray(design, float)[..., k]
+
+    def design_of_pose(self, pose, q=None) -> np.ndarray:
+        """The design vector of a pose (6,) and, where joint angles are designed, joint angles q (n,)."""
+        if self.joint_design and q is None:
+            raise ValueError(f"problem '{self.name}' designs joint angles: design_of_pose needs q")
+        return np.array([pose[v.index] if v.joint is None else q[v.joint] for v in self.design])
 
     def design_in_file_units(self, design) -> np.ndarray:
         """(n_design,) SI -> file units (m, deg)."""
@@ -395,7 +423,8 @@ class PostureProblem:
 def _pose_expr(design, fixed_pose, d):
     pose = [ca.SX(float(v)) for v in fixed_pose]
     for k, v in enumerate(design):
-        pose[v.index] = d[k]
+        if v.joint is None:  # a designed joint angle enters the IK and q, not the pose
+            pose[v.index] = d[k]
     return ca.vertcat(*pose)
 
 
@@ -475,23 +504,35 @@ def build_functions(robot: Robot, ik_setup, design, fixed_pose, targets, objecti
     fns["metrics"] = ca.Function("metrics", [tau_sym], [metrics(tau_sym, ca.DM(robot.torque_max_Nm))], ["tau_Nm"],
                                  ["metrics"])
 
+    # designed joint angles (ik_setup.designed, design order): an input of the IK, which takes them
+    # as given (fixed numbers of each chain's LM, as locked joints), and their entries of q
+    designed = tuple(getattr(ik_setup, "designed", ()))
+    q_design = ca.SX.sym("q_design", len(designed))
+    q_given = [ca.SX(float(v)) for v in ik_setup.q_fix]
+    for k, i in enumerate(designed):
+        q_given[i] = q_design[k]
+    q_given = ca.vertcat(*q_given) if n else ca.SX(0, 1)
     if ik_setup.method == "planar":
         target_map = {t.name: (position[t.name], float(t.rpy_rad[1])) for t in targets}
         q_ik, margin, lateral, excess = ik_mod.planar_ik(robot, ik_setup.plans, pose, target_map)
     else:
         target_map = {t.name: (position[t.name], t.R_world) for t in targets}
         q_ik, margin, lateral, excess = ik_numeric.numeric_ik(robot, ik_setup.chains, pose, target_map,
-                                                              ik_setup.q_fix, ik_setup.seed_q)
-    fns["ik"] = ca.Function("ik", [pose, P], [q_ik, margin, lateral, excess],
-                            ["pose", "p"], ["q", "reach_margin", "lateral_error_m", "limit_excess_rad"])
+                                                              q_given if designed else ik_setup.q_fix,
+                                                              ik_setup.seed_q)
+    if designed:
+        q_ik = ca.vertcat(*[q_design[designed.index(i)] if i in designed else q_ik[i] for i in range(n)])
+    fns["ik"] = ca.Function("ik", [pose, q_design, P], [q_ik, margin, lateral, excess],
+                            ["pose", "q_design", "p"], ["q", "reach_margin", "lateral_error_m", "limit_excess_rad"])
 
     d = ca.SX.sym("design", len(design))
     pose_d = _pose_expr(design, fixed_pose, d)
-    q_d, margin_d, lateral_d, excess_d = fns["ik"](pose_d, P)
+    q_d, margin_d, lateral_d, excess_d = fns["ik"](pose_d, ca.vertcat(*[d[k] for k, v in enumerate(design)
+                                                                         if v.joint is not None]), P)
     tau_max = ca.DM(robot.torque_max_Nm)
     has_expr = objective is not None and objective.kind.expr is not None  # a statics kind: filled in later
     bounds = {}
-    box = [(v, ("body_pose", "design", v.name, "lower"), ("body_pose", "design", v.name, "upper")) for v in design]
+    box = [(v, v.file_key + ("lower",), v.file_key + ("upper",)) for v in design]
     if any(lo in slots or hi in slots for _, lo, hi in box):
         scale = [np.radians(1.0) if v.unit == "deg" else 1.0 for v in design]
         bounds["design_bounds"] = (

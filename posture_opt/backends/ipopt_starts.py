@@ -143,7 +143,7 @@ def abs_arguments(problem):
         np.zeros(tau.shape[0]))).ravel()
     d = ca.SX.sym("design", problem.n_design)
     pose = problem.pose_expr(d)
-    q = problem.f("ik")(pose)[0]
+    q = problem.f("ik")(pose, problem.joint_design_of(d))[0]
     x = ca.substitute(x_tau, tau, problem.f("torques")(pose, q))
     return ca.Function("abs_arguments", [d], [x, ca.jacobian(x, d)]), scale
 

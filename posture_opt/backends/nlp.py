@@ -7,6 +7,8 @@ The problem's constraint groups (posture_opt/constraints.py) give the NLP over x
     torque_limits   g rows tau_i in [-tau_max_i, tau_max_i] [Nm]: the group's ratio rows times
                     tau_max (IPOPT's scaling of them; the verdict divides it out again)
     joint_limits    bounds on q (lbx, ubx); a locked joint has lbx = ubx = its value
+    design joints   a designed joint angle (joints.design): the row q_j - d_k = 0 among the
+                    closure rows (no group's: the backend's own), so q_j is its design variable
     design_bounds   bounds on d
     ik_reach        left out: closure implies it (constraints.py)
     statics         the statics program's rows over the wrenches (ipopt_push.py)
@@ -202,8 +204,11 @@ def posture_symbols(problem) -> PostureSymbols:
     const = None
     if fixed_rows:
         const = ca.Function("constant_rows", [p], [ca.substitute(closure[fixed_rows], dq, ca.DM.zeros(dq.shape[0]))])
-    return PostureSymbols(d, q, p, pose, dq, closure[moving], [names[i] for i in moving],
-                          [places[i] for i in moving], const, tuple(names[i] for i in fixed_rows))
+    tie = [(k, v) for k, v in enumerate(problem.design) if v.joint is not None]  # q_j = d_k: a designed joint
+    rows = ca.vertcat(closure[moving], *[q[v.joint] - d[k] for k, v in tie])
+    return PostureSymbols(d, q, p, pose, dq, rows, [names[i] for i in moving] + [f"q {v.name} = design"
+                                                                                 for _, v in tie],
+                          [places[i] for i in moving] + [None] * len(tie), const, tuple(names[i] for i in fixed_rows))
 
 
 def joint_bounds(problem) -> tuple[np.ndarray, np.ndarray]:

@@ -77,12 +77,30 @@ class BodyPoseSpec(Strict):
         return self
 
 
+class JointDesignSpec(DesignVarSpec):
+    """A joint angle as a design variable [deg]: bounds and start as a pose component's (the
+    loader checks them against the joint's position limits)."""
+
+    unit: Literal["deg"]
+
+
 class JointsSpec(Strict):
-    """Joint angles the problem fixes: ``locked`` (joint name -> angle [deg]) holds a joint at a
-    value in every posture (the IK does not move it). Joints outside every contact chain are
-    locked at 0 unless named here (loader.py / ik_choice.py)."""
+    """Joint angles the problem fixes or designs: ``locked`` (joint name -> angle [deg]) holds a
+    joint at a value in every posture (the IK does not move it); ``design`` (joint name -> lower,
+    upper, initial, unit: deg) makes a joint angle a design variable, after the body-pose ones
+    (the IK takes it as given, as a locked one). Joints outside every contact chain are locked at
+    0 unless named here (loader.py / ik_choice.py)."""
 
     locked: dict[str, Angle_deg] = Field(default_factory=dict)
+    design: dict[str, JointDesignSpec] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _locked_or_designed(self):
+        both = set(self.locked) & set(self.design)
+        if both:
+            raise ValueError(f"each joint either locked or designed (found {sorted(both)} in both)")
+        return self
+
 
 
 class ContactTargetSpec(Strict):

@@ -123,13 +123,14 @@ def numeric_ik(robot: Robot, chains, pose, targets, q_fix: np.ndarray, seed_q: n
     """Joint angles for a body pose: the LM of every chain, unrolled.
 
     pose: SX (6,); targets: contact name -> (position (3,) SX or numbers, R_world (3, 3));
-    q_fix (n,): the values of the joints no chain solves (locked ones, or 0); seed_q (n,): the
-    start of the free joints. Returns q, reach_margin, lateral_error_m, limit_excess_rad as
-    model/ik.py's planar_ik does (see the module docstring).
+    q_fix (n,): the values of the joints no chain solves (locked ones, or 0), numbers or an SX
+    vector (designed joint angles enter as symbols: fixed numbers of each chain's LM, as locked
+    joints); seed_q (n,): the start of the free joints. Returns q, reach_margin,
+    lateral_error_m, limit_excess_rad as model/ik.py's planar_ik does (see the module docstring).
     """
-    q = [ca.SX(float(v)) for v in q_fix]
+    q_fix_dm = q_fix if isinstance(q_fix, ca.SX) else ca.DM(np.asarray(q_fix, float))
+    q = [ca.SX(q_fix_dm[i]) for i in range(robot.n_joints)]
     margins, excess = [], []
-    q_fix_dm = ca.DM(q_fix)
     for ch in chains:
         position, R_world = targets[ch.contact]
         step = step_function(robot, ch)
