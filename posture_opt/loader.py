@@ -46,6 +46,7 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
     ``values`` (default: the file's); ``shared``: the compiled Functions and solver caches of an
     earlier build of the same document (with_params), re-used instead of compiling again."""
     doc, params = extract(raw, values)
+    first = shared  # with_params: the first build's compiled Functions (a new IK seed compiles its own)
     spec = validate(ProblemFile, doc)
     path = doc.path
     robot_path = (Path(path).parent / spec.robot).resolve()
@@ -108,8 +109,11 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
 
     if shared is None or "ik" not in shared:
         setup = choose_ik(doc, spec, robot, design, fixed, targets, lambda d: _pose_expr(design, fixed, d))
-    else:  # with_params: the same IK (its seed is that of the first build's values)
+    else:  # with_params: the same IK
         setup = shared["ik"]
+        if setup.method == "numerical":  # its seed (a constant of the compiled IK) at these values
+            setup = choose_ik(doc, spec, robot, design, fixed, targets, lambda d: _pose_expr(design, fixed, d))
+            shared = _shared_for_seed(shared, setup)
     groups = cons.declare((robot, tuple(design), tuple(targets), tuple(spec.constraints), spec.forces),
                           ik_method=setup.method)
     if shared is None:
@@ -118,6 +122,9 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
                                                slots, len(params), objectives or (objective,) if objective else (),
                                                gravity),
                   "robot_path": robot_path, "robot": robot, "ik": setup}
+        if first is not None:  # with_params at a new seed: kept for the family's later copies
+            first.setdefault("seed_family", {})[setup.seed_q.tobytes()] = shared
+            shared["seed_family"] = first["seed_family"]
     values_p = np.array([p.value for p in params], float)
     prob = PostureProblem(spec.name, Path(path), spec.description, robot, tuple(design), fixed, tuple(targets),
                           objective, tuple(spec.constraints), spec.reference, shared["functions"], spec.forces,
@@ -127,6 +134,17 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
     if prob.statics_objective:
         prob._push_objective()  # builds the statics program now: its InputErrors belong to loading
     return prob
+
+
+def _shared_for_seed(shared: dict, setup) -> dict | None:
+    """with_params of a numerical-IK problem: the compiled Functions of the first build where the
+    seed (the joint angles at the initial pose, which start every LM) is the same at the new
+    values, else those of an earlier build with this seed, else None (compile them): a problem
+    file written with the new values gives the same IK, so the same verdicts."""
+    if np.array_equal(shared["ik"].seed_q, setup.seed_q):
+        return shared
+    family = shared.setdefault("seed_family", {})
+    return family.get(setup.seed_q.tobytes())
 
 
 def _joint_design(doc, spec, robot) -> list[DesignVar]:

@@ -179,6 +179,8 @@ class PostureProblem:
         changed = [p for p in self.params if p.name in new and new[p.name] != p.value]
         if not all(r[0] == "contacts" and r[2] in fields for p in changed for r in p.refs):
             return None
+        if self.ik_method == "numerical" and any(r[2] == "position_m" for p in changed for r in p.refs):
+            return None  # the numerical IK's seed depends on the targets: the full path solves it again
         contacts = {t.name: {k: np.array(getattr(t, k), float) for k in fields} for t in self.contacts}
         for p in changed:
             for _, c, key, i in p.refs:
