@@ -139,3 +139,21 @@ def test_with_params_gives_the_file_verdict(tmp_path):
     np.testing.assert_array_equal(a["q"], b["q"])
     again = first.with_params(box_distance_m=0.6, box_height_m=0.95)  # the family's compiled IK at that seed
     assert again.functions is moved.functions
+
+
+def test_trajectory_moves_the_designed_joint(waist):
+    """A trajectory to a design with the waist at -20 deg: the waist's q follows the design path and
+    its q_dot the path's rate; q_dot of every joint matches a central difference of q."""
+    from posture_opt.trajectory import make_profile, plan_trajectory
+
+    target = np.array([0.12, 0.7, np.radians(-20.0)])
+    traj = plan_trajectory(waist, target, make_profile(), 0.05)
+    j = waist.design[-1].joint
+    np.testing.assert_allclose(traj.q[:, j], traj.design[:, -1], atol=1e-15)
+    assert traj.q[0, j] == 0.0 and traj.q[-1, j] == pytest.approx(np.radians(-20.0), abs=1e-15)
+    dt = np.diff(traj.t_s)  # central differences: exact but at the profile's kinks
+    fd = (traj.q[2:] - traj.q[:-2]) / (dt[1:] + dt[:-1])[:, None]
+    mid = 0.5 * (traj.q_dot[2:] + traj.q_dot[:-2])
+    assert np.max(np.abs(traj.q_dot[1:-1, j] - (traj.design[2:, -1] - traj.design[:-2, -1])
+                         / (dt[1:] + dt[:-1]))) <= 2e-2 * np.max(np.abs(traj.q_dot[:, j]))
+    assert np.max(np.abs(fd - mid)) <= 5e-2 * np.max(np.abs(traj.q_dot))

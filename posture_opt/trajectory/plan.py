@@ -93,13 +93,17 @@ class Trajectory:
 
 
 def ik_velocity_function(problem) -> ca.Function:
-    """``ik_dot(pose, pose_dot) -> (q, q_dot)``: q_dot = (dq/dpose) pose_dot, by CasADi AD."""
+    """``ik_dot(pose, pose_dot, q_design, q_design_dot) -> (q, q_dot)``: q_dot = (dq/dpose) pose_dot
+    + (dq/dq_design) q_design_dot, by CasADi AD (q_design: the designed joint angles, joints.design;
+    a designed joint moves from its initial to its target value as the design path does)."""
     pose = ca.SX.sym("pose", 6)
     pose_dot = ca.SX.sym("pose_dot", 6)
-    q = problem.f("ik")(pose)[0]
-    dq_dpose = ca.jacobian(q, pose)
-    return ca.Function("ik_dot", [pose, pose_dot], [q, ca.mtimes(dq_dpose, pose_dot)], ["pose", "pose_dot"],
-                       ["q", "q_dot"])
+    nj = len(problem.joint_design)
+    qd, qd_dot = ca.SX.sym("q_design", nj), ca.SX.sym("q_design_dot", nj)
+    q = problem.f("ik")(pose, qd)[0]
+    q_dot = ca.mtimes(ca.jacobian(q, pose), pose_dot) + (ca.mtimes(ca.jacobian(q, qd), qd_dot) if nj else 0)
+    return ca.Function("ik_dot", [pose, pose_dot, qd, qd_dot], [q, q_dot],
+                       ["pose", "pose_dot", "q_design", "q_design_dot"], ["q", "q_dot"])
 
 
 ONE_SIDED_MIN_DS = 1e-8  # the one-sided quotient moves s by at least this (about the rounding of a straight limb)
@@ -157,15 +161,17 @@ def plan_trajectory(problem, target_design, profile: VelocityProfile, dt_s: floa
     pose = np.array([problem.pose_of(d) for d in design])
     pose_dot = sd[:, None] * (pose_T - pose_B)[None, :]
     L = float(np.linalg.norm(pose_T[:3] - pose_B[:3]))
+    design_dot = sd[:, None] * (target - start)[None, :]
     return _sample(problem, profile, t, s, sd, sdd, design, pose, pose_dot, L,
-                   lambda s_h: start + s_h * (target - start))
+                   lambda s_h: start + s_h * (target - start), design_dot)
 
 
 def _plan_via(problem, start, target, via, profile, t, dt_s) -> Trajectory:
     from .via import ViaPath
 
     names = [v.report_name for v in problem.design]
-    path = ViaPath(np.vstack([start, via, target]), [k for k, v in enumerate(problem.design) if v.index < 3], names)
+    position = [k for k, v in enumerate(problem.design) if v.joint is None and v.index < 3]
+    path = ViaPath(np.vstack([start, via, target]), position, names)
     t = np.array(t, float)
     via_steps = []
     for s_k in path.knot_progress[1:-1]:
@@ -185,12 +191,13 @@ def _plan_via(problem, start, target, via, profile, t, dt_s) -> Trajectory:
     pose = np.array([problem.pose_of(d) for d in design])
     pose_dot = np.zeros_like(pose)
     for k, v in enumerate(problem.design):
-        pose_dot[:, v.index] = design_dot[:, k]
+        if v.joint is None:  # a designed joint's rate enters the IK's q_design_dot (_sample)
+            pose_dot[:, v.index] = design_dot[:, k]
 
     def design_of_s(s_h):
         return path.design(np.array([s_h]))[0]
 
-    traj = _sample(problem, profile, t, s, sd, sdd, design, pose, pose_dot, path.length_m, design_of_s)
+    traj = _sample(problem, profile, t, s, sd, sdd, design, pose, pose_dot, path.length_m, design_of_s, design_dot)
     status, issues = list(traj.status), list(traj.issues)
     lo, hi = problem.lower, problem.upper
     for k in range(len(t)):  # a spline may bulge past the box between the points
@@ -210,12 +217,13 @@ def _plan_via(problem, start, target, via, profile, t, dt_s) -> Trajectory:
                    via_steps=via_steps, path=path)
 
 
-def _sample(problem, profile, t, s, sd, sdd, design, pose, pose_dot, L, design_of_s) -> Trajectory:
+def _sample(problem, profile, t, s, sd, sdd, design, pose, pose_dot, L, design_of_s, design_dot) -> Trajectory:
     """IK, exact joint velocities, torques, closure and the step marks at the sampled poses."""
     n = len(t)
     ev = problem.evaluate_batch(design)
     q_fn = ik_velocity_function(problem).map(n)
-    q, q_dot = (np.array(a).T for a in q_fn(pose.T, pose_dot.T))
+    jd = list(problem.joint_design)
+    q, q_dot = (np.array(a).T for a in q_fn(pose.T, pose_dot.T, design[:, jd].T, design_dot[:, jd].T))
     closure = np.array(problem.f("closure").map(n)(pose.T, q.T)).T
     closure_max = np.max(np.abs(closure), axis=1)
 
