@@ -31,7 +31,7 @@ import numpy as np
 
 from .statics.balanced import BalancedProgram, objective_function
 from .statics.contacts import PostureBatch
-from .statics.design import world_wrenches
+from .statics.contacts import batch_torques, world_wrenches
 from .statics.rows import local_slices
 
 
@@ -79,9 +79,8 @@ class PushTradeoff:
                 if raw != "optimal":  # once more on a fresh solver (solve_many dropped the old one)
                     raw, x, _ = next(prog.solve_many(*args))
                 if raw == "optimal":
-                    W = world_wrenches(self.spec, self.slices, [d], x[None, :])[0]
-                    tau = np.einsum("kij,ik->j", d.J_c, W)
-                    out[i, 1 + j] = float(fn(tau))
+                    W = world_wrenches(self.spec, self.slices, [d], x[None, :])
+                    out[i, 1 + j] = float(fn(batch_torques([d], W)[0]))
         return out
 
 

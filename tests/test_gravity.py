@@ -22,7 +22,7 @@ from posture_opt.model.robot import forward_kinematics, jacobian_ad, load_robot
 from posture_opt.problem import load_problem
 
 from conftest import PROBLEMS
-from test_urdf import N_CONFIGS, TOL, pin_configuration, random_pose, velocity_columns
+from test_urdf import N_CONFIGS, TOL, compare_with_pinocchio, pin_configuration, velocity_columns
 
 pin = pytest.importorskip("pinocchio")
 
@@ -72,33 +72,8 @@ def pinocchio_model(urdf_path, robot, contact_links=None):
 
 
 def compare(model, robot, frame_ids, fk, jac, torque_map, com, g_world, rng, n=N_CONFIGS):
-    """Max |error| over n random configurations (free base pose, every joint in [-pi, pi])."""
-    model.gravity.linear = np.asarray(g_world, float)
-    data = model.createData()
-    cols = velocity_columns(model, robot)
-    worst = dict.fromkeys(("fk", "jacobian", "torque", "gravity", "com"), 0.0)
-    for _ in range(n):
-        pose = random_pose(rng)
-        q = rng.uniform(-np.pi, np.pi, robot.n_joints)
-        W = rng.uniform(-100, 100, (6, len(frame_ids)))
-        x = pin_configuration(model, robot, pose, q)
-        pin.forwardKinematics(model, data, x)
-        pin.updateFramePlacements(model, data)
-        G = pin.computeGeneralizedGravity(model, data, x)
-        tau_pin = -G.copy()
-        Ts, Js = fk(pose, q), jac(pose, q)
-        for k, fid in enumerate(frame_ids):
-            worst["fk"] = max(worst["fk"], np.abs(np.array(Ts[k]) - data.oMf[fid].homogeneous).max())
-            J_pin = pin.computeFrameJacobian(model, data, x, fid, pin.LOCAL_WORLD_ALIGNED)
-            worst["jacobian"] = max(worst["jacobian"], np.abs(np.array(Js[k]) - J_pin[:, cols]).max())
-            tau_pin += J_pin.T @ W[:, k]
-        tau = np.array(torque_map(pose, q, W)).ravel()
-        tau_g = np.array(torque_map(pose, q, np.zeros_like(W))).ravel()
-        worst["torque"] = max(worst["torque"], np.abs(tau - tau_pin[cols]).max())
-        worst["gravity"] = max(worst["gravity"], np.abs(tau_g + G[cols]).max())
-        com_pin = pin.centerOfMass(model, data, x)
-        worst["com"] = max(worst["com"], np.abs(np.array(com(pose, q)).ravel() - com_pin).max())
-    return worst
+    """Max |error| of FK, Jacobians, torques with gravity, gravity torques and the COM (test_urdf's check)."""
+    return compare_with_pinocchio(model, robot, frame_ids, fk, jac, torque_map, rng, n, com=com, g_world=g_world)
 
 
 @pytest.fixture(scope="module")
@@ -338,3 +313,27 @@ def test_ipopt_push_under_gravity_is_the_statics_answer(push_gravity):
     assert res.objective_value == pytest.approx(float(ev["objective"][0]), rel=1e-6)
     start = push_gravity.evaluate(push_gravity.initial_design)
     assert res.objective_value >= float(start["objective"][0]) - 1e-6
+
+
+def test_balanced_torques_include_the_weights(massive_paper):
+    """balanced-case1 on the paper robot with masses under gravity: the balanced objective's torques
+    at its optimal wrenches are contacts.torques_of's (sum J^T w + the weights' torques), and its
+    objective is the kind's value of those torques."""
+    from posture_opt.statics import posture_at_design
+    from posture_opt.statics.contacts import torques_of
+
+    robot_yaml, _, _ = massive_paper
+    doc = yaml.safe_load((PROBLEMS / "balanced-case1.yaml").read_text())
+    doc["robot"], doc["gravity"] = robot_yaml.name, True
+    doc["statics"].pop("weight_N", None)
+    path = robot_yaml.parent / "balanced-case1-gravity.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    problem = load_problem(path)
+    data = posture_at_design(problem, problem.initial_design)
+    assert data.ik_ok and data.tau_gravity_Nm is not None and np.abs(data.tau_gravity_Nm).max() > 1.0
+    bo = problem._push_objective()
+    (ans,) = bo.solve([data])
+    assert ans["status"] == "optimal", ans["status"]
+    np.testing.assert_allclose(ans["tau_Nm"], torques_of(data, ans["W_world"]), atol=1e-12)
+    tau_max = problem.torque_max_Nm
+    assert ans["objective"] == pytest.approx(float(np.sum(1 - (ans["tau_Nm"] / tau_max) ** 2)), rel=1e-12)

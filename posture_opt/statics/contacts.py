@@ -286,6 +286,28 @@ def torques_of(data: PostureData, W) -> np.ndarray:
     return tau if data.tau_gravity_Nm is None else tau + data.tau_gravity_Nm
 
 
+def world_wrenches(spec: StaticsSpec, slices, datas, X) -> np.ndarray:
+    """(M, 6, n_c) world wrenches of local ones X (M, n_x) at PostureData ``datas``:
+    w_c = blockdiag(R_c, R_c) x_c (a point contact's 3 rows: its force only); ``slices``:
+    rows.local_slices(spec)."""
+    R = np.stack([d.R_world_c for d in datas])
+    W = np.zeros((len(datas), 6, len(spec.contacts)))
+    for k, sl in enumerate(slices):
+        W[:, :3, k] = np.einsum("mij,mj->mi", R[:, k], X[:, sl.start:sl.start + 3])
+        if sl.stop - sl.start == 6:
+            W[:, 3:, k] = np.einsum("mij,mj->mi", R[:, k], X[:, sl.start + 3:sl.stop])
+    return W
+
+
+def batch_torques(datas, W) -> np.ndarray:
+    """(M, n_joints) :func:`torques_of` of world wrenches W (M, 6, n_c) at PostureData ``datas``,
+    all at once: tau = sum_c J_c^T w_c (+ the weights' torques under gravity)."""
+    tau = np.einsum("mkij,mik->mj", np.stack([d.J_c for d in datas]), W)
+    if datas and datas[0].tau_gravity_Nm is not None:
+        tau = tau + np.stack([d.tau_gravity_Nm for d in datas])
+    return tau
+
+
 def net_wrench(data: PostureData, W, weight_N: float) -> tuple[np.ndarray, np.ndarray]:
     """Residual of the whole-body equilibrium: (net force [N], net moment about the COG [Nm]),
     contact wrenches W (6, n_c) plus the weight; both zero when the robot is balanced. A net

@@ -43,23 +43,12 @@ from dataclasses import replace
 import numpy as np
 
 from .balanced import BalancedProgram, objective_function
-from .contacts import PostureBatch, PostureData, statics_spec, unit_direction
+from .contacts import PostureBatch, PostureData, batch_torques, statics_spec, unit_direction, world_wrenches
 from .equilibrium import Statics
 from .lp import DEFINITE
 from .rows import local_slices
 
 NO_BALANCE_VIOLATION = 1.0
-
-
-def world_wrenches(spec, slices, datas, X) -> np.ndarray:
-    """(M, 6, n_c) world wrenches of local ones X (M, n_x): w_c = blockdiag(R_c, R_c) x_c."""
-    R = np.stack([d.R_world_c for d in datas])
-    W = np.zeros((len(datas), 6, len(spec.contacts)))
-    for k, sl in enumerate(slices):
-        W[:, :3, k] = np.einsum("mij,mj->mi", R[:, k], X[:, sl.start:sl.start + 3])
-        if sl.stop - sl.start == 6:
-            W[:, 3:, k] = np.einsum("mij,mj->mi", R[:, k], X[:, sl.start + 3:sl.stop])
-    return W
 
 
 class PushObjective:
@@ -185,9 +174,9 @@ class BalancedObjective(PushObjective):
                for raw, _, _ in answers]
         ok = [i for i, (raw, _, _) in enumerate(answers) if raw == "optimal"]
         if ok:
-            W = self._world([datas[i] for i in ok], np.stack([answers[i][1] for i in ok]))
-            J = np.stack([datas[i].J_c for i in ok])
-            tau = np.einsum("mkij,mik->mj", J, W)
+            ok_datas = [datas[i] for i in ok]
+            W = world_wrenches(self.spec, self.slices, ok_datas, np.stack([answers[i][1] for i in ok]))
+            tau = batch_torques(ok_datas, W)
             F = self._F(tau)
             for j, i in enumerate(ok):
                 out[i].update(objective=float(F[j]), tau_Nm=tau[j], W_world=W[j], violation=0.0, status="optimal")
@@ -202,9 +191,6 @@ class BalancedObjective(PushObjective):
             else:
                 out[i].update(status=r.status)
         return out
-
-    def _world(self, datas, X) -> np.ndarray:
-        return world_wrenches(self.spec, self.slices, datas, X)
 
     def _F(self, tau) -> np.ndarray:
         """F (M,) of torques (M, n): the kind's exact expression, one mapped call."""

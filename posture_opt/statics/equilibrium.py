@@ -53,7 +53,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .contacts import PostureData, StaticsSpec, net_wrench, push_of, torques_of
+from .contacts import PostureData, StaticsSpec, batch_torques, net_wrench, push_of, torques_of, world_wrenches
 from .lp import StaticsLP
 from .rows import local_slices
 
@@ -369,16 +369,9 @@ class Statics:
         if not ok:
             return out
         X = np.stack([np.asarray(answers[i][3], float) for i in ok])  # (M, n_x)
-        R = np.stack([datas[i].R_world_c for i in ok])  # (M, n_c, 3, 3)
-        W = np.zeros((len(ok), 6, len(self.spec.contacts)))
-        for k, sl in enumerate(local_slices(self.spec)):
-            W[:, :3, k] = np.einsum("mij,mj->mi", R[:, k], X[:, sl.start:sl.start + 3])
-            if sl.stop - sl.start == 6:
-                W[:, 3:, k] = np.einsum("mij,mj->mi", R[:, k], X[:, sl.start + 3:sl.stop])
-        J = np.stack([datas[i].J_c for i in ok])  # (M, n_c, 6, n)
-        tau = np.einsum("mkij,mik->mj", J, W)
-        if self.spec.gravity:
-            tau = tau + np.stack([datas[i].tau_gravity_Nm for i in ok])
+        ok_datas = [datas[i] for i in ok]
+        W = world_wrenches(self.spec, local_slices(self.spec), ok_datas, X)
+        tau = batch_torques(ok_datas, W)
         ratio = np.abs(tau) / np.stack([datas[i].tau_max_Nm for i in ok])
         pushes = [k for k, c in enumerate(self.spec.contacts) if c.pushes]
         push = -W[:, :3, pushes].sum(axis=2) @ self.spec.push_direction
