@@ -16,6 +16,7 @@ import posture_opt as po
 from posture_opt.cli import main
 
 from conftest import PROBLEMS
+from test_model import _rot  # the independent numpy rotation of test_model's FK
 
 REFERENCE = PROBLEMS.parent / "tests" / "reference"
 
@@ -52,12 +53,6 @@ def test_numeric_equals_planar_at_500_reachable_poses(planar_and_numeric):
     np.testing.assert_array_equal(ok_a, ok_b)
     assert np.max(np.abs(a["q"][ok_a] - b["q"][ok_a])) <= 1e-9
     assert np.max(np.abs(a["tau_Nm"][ok_a] - b["tau_Nm"][ok_a])) <= 1e-9
-
-
-def _rot(axis, a):
-    axis = np.asarray(axis, float)
-    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
 
 
 def numpy_contact_frames(robot_yaml, pose, q):

@@ -68,11 +68,17 @@ def velocity_columns(model, robot):
     return [model.joints[model.getJointId(j.name)].idx_v for j in robot.joints]
 
 
-def compare_with_pinocchio(model, robot, frame_ids, fk, jac, torque_map, rng, n=N_CONFIGS):
-    """Max |error| of FK (4x4), Jacobians and torques over n random configurations."""
+def compare_with_pinocchio(model, robot, frame_ids, fk, jac, torque_map, rng, n=N_CONFIGS, com=None, g_world=None):
+    """Max |error| of FK (4x4), Jacobians and torques over n random configurations (free base pose,
+    every joint in [-pi, pi]). With ``g_world`` (and the project's ``com`` Function): the torques
+    include Pinocchio's generalized gravity (its joint rows: a base held at the pose), and the gravity
+    torques alone and the whole-body COM are compared too (tests/test_gravity.py)."""
+    gravity = g_world is not None
+    if gravity:
+        model.gravity.linear = np.asarray(g_world, float)
     data = model.createData()
     cols = velocity_columns(model, robot)
-    worst = {"fk": 0.0, "jacobian": 0.0, "torque": 0.0}
+    worst = dict.fromkeys(("fk", "jacobian", "torque") + (("gravity", "com") if gravity else ()), 0.0)
     for _ in range(n):
         pose = random_pose(rng)
         q = rng.uniform(-np.pi, np.pi, robot.n_joints)
@@ -80,8 +86,9 @@ def compare_with_pinocchio(model, robot, frame_ids, fk, jac, torque_map, rng, n=
         x = pin_configuration(model, robot, pose, q)
         pin.forwardKinematics(model, data, x)
         pin.updateFramePlacements(model, data)
+        G = pin.computeGeneralizedGravity(model, data, x) if gravity else None
+        tau_pin = -G.copy() if gravity else np.zeros(model.nv)
         Ts, Js = fk(pose, q), jac(pose, q)
-        tau_pin = np.zeros(model.nv)
         for k, fid in enumerate(frame_ids):
             worst["fk"] = max(worst["fk"], np.abs(np.array(Ts[k]) - data.oMf[fid].homogeneous).max())
             J_pin = pin.computeFrameJacobian(model, data, x, fid, pin.LOCAL_WORLD_ALIGNED)
@@ -89,6 +96,11 @@ def compare_with_pinocchio(model, robot, frame_ids, fk, jac, torque_map, rng, n=
             tau_pin += J_pin.T @ W[:, k]
         tau = np.array(torque_map(pose, q, W)).ravel()
         worst["torque"] = max(worst["torque"], np.abs(tau - tau_pin[cols]).max())
+        if gravity:
+            tau_g = np.array(torque_map(pose, q, np.zeros_like(W))).ravel()
+            worst["gravity"] = max(worst["gravity"], np.abs(tau_g + G[cols]).max())
+            com_pin = pin.centerOfMass(model, data, x)
+            worst["com"] = max(worst["com"], np.abs(np.array(com(pose, q)).ravel() - com_pin).max())
     return worst
 
 
