@@ -517,13 +517,15 @@ def build_functions(robot: Robot, ik_setup, design, fixed_pose, targets, objecti
     if ik_setup.method == "planar":
         target_map = {t.name: (position[t.name], float(t.rpy_rad[1])) for t in targets}
         q_ik, margin, lateral, excess = ik_mod.planar_ik(robot, ik_setup.plans, pose, target_map)
+        # the planar IK gives 0 to every joint it does not solve: those hold their given values
+        # (locked, or designed), as numeric_ik's q_fix and IPOPT's bounds hold them
+        solved = {i for plan in ik_setup.plans for i in plan.pitch}
+        q_ik = ca.vertcat(*[q_ik[i] if i in solved else q_given[i] for i in range(n)])
     else:
         target_map = {t.name: (position[t.name], t.R_world) for t in targets}
         q_ik, margin, lateral, excess = ik_numeric.numeric_ik(robot, ik_setup.chains, pose, target_map,
                                                               q_given if designed else ik_setup.q_fix,
                                                               ik_setup.seed_q)
-    if designed:
-        q_ik = ca.vertcat(*[q_design[designed.index(i)] if i in designed else q_ik[i] for i in range(n)])
     fns["ik"] = ca.Function("ik", [pose, q_design, P], [q_ik, margin, lateral, excess],
                             ["pose", "q_design", "p"], ["q", "reach_margin", "lateral_error_m", "limit_excess_rad"])
 
