@@ -70,14 +70,19 @@ class TieBreak:
         return KINDS[self.kind]
 
 
-def secondary(problem, out: dict) -> np.ndarray:
-    """(N,) T [deg] of an evaluate_batch output (the module docstring's kinds)."""
+def secondary(problem, out: dict, q_initial=None) -> np.ndarray:
+    """(N,) T [deg] of an evaluate_batch output (the module docstring's kinds); ``q_initial``: the
+    initial posture's joint angles (evaluated here when not given)."""
     tb = problem.tie_break
     if tb.kind == "upright":
         pose = np.atleast_2d(out["pose"])
         return np.degrees(np.hypot(pose[:, 3], pose[:, 4]))
-    q0 = np.asarray(problem.evaluate(problem.initial_design)["q"], float)
+    q0 = initial_q(problem) if q_initial is None else q_initial
     return np.degrees(np.linalg.norm(np.atleast_2d(out["q"]) - q0, axis=1))
+
+
+def initial_q(problem) -> np.ndarray:
+    return np.asarray(problem.evaluate(problem.initial_design)["q"], float)
 
 
 def _sample(problem) -> np.ndarray:
@@ -87,29 +92,30 @@ def _sample(problem) -> np.ndarray:
     return problem.lower + u * (problem.upper - problem.lower)
 
 
-def _scores(problem, D):
+def _scores(problem, D, q_initial=None):
     """(F, feasible, V, T) of designs D (N, n_design), one batch."""
     out = problem.evaluate_batch(D)
     v = problem.violations(out)
     F = np.asarray(out["objective"], float).reshape(len(D), -1)[:, 0]
     ok = v.feasible & np.isfinite(F)
-    return F, ok, np.add(*v.penalty_parts()), secondary(problem, out)
+    return F, ok, np.add(*v.penalty_parts()), secondary(problem, out, q_initial)
 
 
 def apply(problem, result):
     """The Result of ``result``'s backend with its answer replaced by the tie-break's choice
     (module docstring); ``result`` as it is when the problem has no tie-break or no answer."""
-    from .backends.base import Profile, make_result
+    from .backends.base import Profile, make_result, sense_sign
     from .summary import design_dict
 
     tb = getattr(problem, "tie_break", None)
     if tb is None or not result.found:
         return result
     t0 = time.perf_counter()
-    s = 1.0 if problem.objective.sense == "maximize" else -1.0
+    s = sense_sign(problem)
+    q_initial = initial_q(problem)
     own = np.asarray(result.design, float)
     D = np.vstack([own[None, :], _sample(problem)])
-    F, ok, _, T = _scores(problem, D)
+    F, ok, _, T = _scores(problem, D, q_initial)
     F_own = float(result.objective_value)
     F_ref = s * max(s * F_own, float(np.max(s * F[ok]))) if ok.any() else F_own
     floor = s * F_ref - tb.tolerance
@@ -124,7 +130,6 @@ def apply(problem, result):
     near = near[near > 0][np.argsort(-s * F[near[near > 0]], kind="stable")]
     order = np.concatenate([samp[np.argsort(T[samp], kind="stable")], near])[:N_STARTS]
     starts = D[order] if order.size else own[None, :]
-    q_initial = np.asarray(problem.evaluate(problem.initial_design)["q"], float)
     sn = tnlp.set_nlp(problem)
     floor_nlp = floor + FLOOR_MARGIN * tb.tolerance
     best, n_polish, runs = None, 0, []
@@ -135,7 +140,7 @@ def apply(problem, result):
                                     floor_nlp) if sn is not None else (None, "no NLP", 0)
         n_polish += iters
         cand = [(start, None)] + ([(x[:problem.n_design], x)] if x is not None else [])
-        Fp, okp, _, Tp = _scores(problem, np.array([c[0] for c in cand]))
+        Fp, okp, _, Tp = _scores(problem, np.array([c[0] for c in cand]), q_initial)
         runs.append({"raw_status": raw, "iterations": iters, "start_secondary": float(Tp[0]),
                      "secondary": float(Tp[-1]) if x is not None else None,
                      "in_set": bool(x is not None and okp[-1] and s * Fp[-1] >= floor)})
@@ -143,7 +148,7 @@ def apply(problem, result):
             if o and s * f >= floor and (best is None or t < best[1]):
                 best = (d, t, xd)
     chosen = best[0] if best is not None else own
-    Fc, _, _, Tc = _scores(problem, chosen[None, :])
+    Fc, _, _, Tc = _scores(problem, chosen[None, :], q_initial)
     free, n_free = _ends(problem, sn, best, q_initial, floor, floor_nlp, s, best[1] + SECONDARY_TOL_DEG
                          if best is not None else 0.0)
     whole, n_whole = _ends(problem, sn, best, q_initial, floor, floor_nlp, s, np.inf)
@@ -187,7 +192,7 @@ def _ends(problem, sn, best, q_initial, floor, floor_nlp, s, T_max):
     lo, hi = best[0].copy(), best[0].copy()
     confirmed = 0
     if ends:
-        F, ok, _, T = _scores(problem, np.array(ends))
+        F, ok, _, T = _scores(problem, np.array(ends), q_initial)
         for d, f, o, t in zip(ends, F, ok, T):
             if o and s * f >= floor and t <= T_max + 1e-9:
                 lo, hi, confirmed = np.minimum(lo, d), np.maximum(hi, d), confirmed + 1
