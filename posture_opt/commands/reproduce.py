@@ -119,9 +119,7 @@ def write_via_trajectory(problem, target_design, folder: Path) -> tuple[list, st
     import numpy as np
 
     from ..report.doc import Figure, Heading, Para
-    from ..trajectory.exports import write_exports
-    from ..trajectory.figures import write_figures
-    from ..trajectory.io import summary_dict, write_csv, write_json
+    from ..trajectory.io import write_outputs
     from ..trajectory.plan import plan_trajectory
     from ..trajectory.profiles import DEFAULT_DT_S, make_profile
 
@@ -137,13 +135,8 @@ def write_via_trajectory(problem, target_design, folder: Path) -> tuple[list, st
         out.mkdir(parents=True, exist_ok=True)
         traj = plan_trajectory(problem, target_design, make_profile("trapezoid"), DEFAULT_DT_S, start_design=start,
                                via=[via])
-        # trajectory.io.write_outputs' files, of the figures only those the report shows (VIA_FIGURES)
-        files = ["trajectory.csv"]
-        write_csv(out / "trajectory.csv", problem, traj)
-        files += write_exports(out, problem, traj)
-        files += write_figures(out, problem, traj, stems=tuple(VIA_FIGURES), gif=False)
-        files.append("summary.json")
-        write_json(out / "summary.json", summary_dict(problem, traj, start, target_design, files))
+        # of the figures only those the report shows (VIA_FIGURES)
+        write_outputs(out, problem, traj, start, target_design, stems=tuple(VIA_FIGURES), gif=False)
     except Exception as exc:  # reported, never a lost report
         shutil.rmtree(out, ignore_errors=True)
         note = f"Trajectory through a via point failed: {type(exc).__name__}: {exc}"

@@ -102,8 +102,10 @@ def _via_summary(problem, traj) -> dict:
     return {"path": PATH_NOTE, "via_points": rows}
 
 
-def write_outputs(out_dir: Path, problem, traj, start_design, target_design, figures: bool = True) -> list[str]:
-    """trajectory.csv, the exports, the figures (unless figures=False) and summary.json; returns the names."""
+def write_outputs(out_dir: Path, problem, traj, start_design, target_design, figures: bool = True,
+                  stems=None, gif: bool = True) -> list[str]:
+    """trajectory.csv, the exports, the figures (unless figures=False; ``stems`` and ``gif`` as
+    figures.write_figures') and summary.json; returns the names."""
     from .exports import write_exports
 
     out_dir = Path(out_dir)
@@ -113,7 +115,7 @@ def write_outputs(out_dir: Path, problem, traj, start_design, target_design, fig
     if figures:
         from .figures import write_figures
 
-        files += write_figures(out_dir, problem, traj)
+        files += write_figures(out_dir, problem, traj, stems=stems, gif=gif)
     files.append("summary.json")
     write_json(out_dir / "summary.json", summary_dict(problem, traj, start_design, target_design, files))
     return files
