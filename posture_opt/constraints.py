@@ -75,24 +75,18 @@ def declare(problem_parts, ik_method: str = "planar") -> tuple[ConstraintGroup, 
     robot, design, contacts, declared, forces = problem_parts
     groups = []
     for c in contacts:
-        if robot.contact(c.name).closure == "point":
-            groups.append(ConstraintGroup(
-                f"closure.{c.name}", "m", KINEMATIC, tuple(f"{c.name}.{k}" for k in CLOSURE_COMPONENTS[:3]),
-                np.zeros(3), np.zeros(3), True, f"contact point {c.name} on its target (position m)"))
-            continue
-        groups.append(ConstraintGroup(
-            f"closure.{c.name}", "m, rad", KINEMATIC, tuple(f"{c.name}.{k}" for k in CLOSURE_COMPONENTS),
-            np.zeros(6), np.zeros(6), True, f"contact frame {c.name} on its target (position m, rotation rad)"))
+        k = robot.contact(c.name).n_closure_rows  # 3 (point: position) or 6 (surface: and rotation)
+        unit, what = ("m", f"contact point {c.name} on its target (position m)") if k == 3 else (
+            "m, rad", f"contact frame {c.name} on its target (position m, rotation rad)")
+        groups.append(ConstraintGroup(f"closure.{c.name}", unit, KINEMATIC,
+                                      tuple(f"{c.name}.{x}" for x in CLOSURE_COMPONENTS[:k]),
+                                      np.zeros(k), np.zeros(k), True, what))
     limbs = [c.limb for c in robot.contacts]
-    if ik_method == "numerical":
-        groups.append(ConstraintGroup("ik_reach", "m, rad", KINEMATIC, tuple(f"reach {limb}" for limb in limbs),
-                                      np.zeros(len(limbs)), np.full(len(limbs), np.inf), False,
-                                      "the numerical IK closes each limb's contact: its row is minus the largest "
-                                      "closure residual it left, >= 0 within the tolerance"))
-    else:
-        groups.append(ConstraintGroup("ik_reach", "1", KINEMATIC, tuple(f"reach {limb}" for limb in limbs),
-                                      np.zeros(len(limbs)), np.full(len(limbs), np.inf), False,
-                                      "the planar IK reaches each limb's target: 1 - |cos| of its middle joint >= 0"))
+    unit, what = ("m, rad", "the numerical IK closes each limb's contact: its row is minus the largest closure "
+                  "residual it left, >= 0 within the tolerance") if ik_method == "numerical" else (
+        "1", "the planar IK reaches each limb's target: 1 - |cos| of its middle joint >= 0")
+    groups.append(ConstraintGroup("ik_reach", unit, KINEMATIC, tuple(f"reach {limb}" for limb in limbs),
+                                  np.zeros(len(limbs)), np.full(len(limbs), np.inf), False, what))
     limited = [j for j in robot.joints if j.limits_rad is not None]
     if limited:
         groups.append(ConstraintGroup("joint_limits", "rad", KINEMATIC, tuple(f"q {j.name}" for j in limited),
@@ -286,10 +280,10 @@ def limb_reasons(problem, ev: dict, i: int = 0) -> list[tuple[int, list[str]]]:
         lat = float(np.atleast_2d(ev["lateral_error_m"])[i, k])
         ex = float(np.atleast_2d(ev["limit_excess_rad"])[i, k])
         reasons = []
-        if not m >= -tol and getattr(problem, "ik_method", "planar") == "numerical":
-            reasons.append(f"the numerical IK did not close the contact (residual {-m:.4g})")
-        elif not m >= -tol:
-            reasons.append(f"target out of reach (reach margin {m:.4g})")
+        if not m >= -tol:
+            reasons.append(f"the numerical IK did not close the contact (residual {-m:.4g})"
+                           if getattr(problem, "ik_method", "planar") == "numerical"
+                           else f"target out of reach (reach margin {m:.4g})")
         if not abs(lat) <= tol:
             reasons.append(f"lateral mismatch {lat:.4g} m")
         if not ex <= tol:
