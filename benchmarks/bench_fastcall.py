@@ -1,5 +1,5 @@
 """Batch evaluation of the paper cases' ``evaluate`` Function: today's evaluate_batch against
-posture_opt.fastcall's buffers (interpreted) and compiled library, in one process.
+posture_opt.numerics.fastcall's buffers (interpreted) and compiled library, in one process.
 
     python benchmarks/bench_fastcall.py [--out reports/bench/fastcall.md] [--reps 5]
 
@@ -26,9 +26,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from posture_opt import fastcall  # noqa: E402
-from posture_opt.fastcall import BLOCK, BatchCaller, compile_function  # noqa: E402
-from posture_opt.problem import load_problem  # noqa: E402
+from posture_opt.numerics import fastcall  # noqa: E402
+from posture_opt.numerics.fastcall import BLOCK, BatchCaller, compile_function  # noqa: E402
+from posture_opt.problem.types import load_problem  # noqa: E402
 
 CASES = ("paper-case1", "paper-case2", "paper-case3")
 SIZES = (1_000, 10_000, 100_000)
@@ -189,7 +189,7 @@ def main(argv=None):
 
     # ---- report ------------------------------------------------------------------------------
     cc = fastcall.compiler()
-    say("# Batch evaluation: evaluate_batch vs buffers vs compiled (posture_opt.fastcall)")
+    say("# Batch evaluation: evaluate_batch vs buffers vs compiled (posture_opt.numerics.fastcall)")
     say()
     say(f"`python benchmarks/bench_fastcall.py`, {time.strftime('%Y-%m-%d %H:%M')}. Machine: {cpu_model()}, "
         f"{os.cpu_count()} cores ({fastcall.default_threads()} threads used), Python {platform.python_version()}, "

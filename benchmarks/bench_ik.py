@@ -37,9 +37,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from posture_opt.fastcall import compiled_batch, interpreted_batch  # noqa: E402
+from posture_opt.numerics.fastcall import compiled_batch, interpreted_batch  # noqa: E402
 from posture_opt.model import ik_numeric  # noqa: E402
-from posture_opt.problem import load_problem  # noqa: E402
+from posture_opt.problem.types import load_problem  # noqa: E402
 
 PAPER = ("problems/paper-case1.yaml", "problems/paper-case1-numerical-ik.yaml")
 OTHERS = ("tests/reference/humanoid24-lean.yaml", "tests/reference/g1-stance.yaml")

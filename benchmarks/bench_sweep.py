@@ -2,7 +2,7 @@
 
 The same 20 points of problems/push-box.yaml (box_distance_m x box_height_m), solved (a) in one
 process, one after another (load, compile, then with_params + solve per point), and (b) by
-``posture_opt.sweep.run_sweep`` on a LocalCluster of one worker process per core (cluster start,
+``posture_opt.study.sweep_run.run_sweep`` on a LocalCluster of one worker process per core (cluster start,
 each worker's load and compile included). Interleaved, best of ``--repeat``; the answers of (b)
 are checked against (a). Run: ``python benchmarks/bench_sweep.py [--profile grid-coarse] [--repeat 2]``;
 output in reports/bench/sweep.md.
@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 import posture_opt as po
-from posture_opt.sweep import grid_points, parse_param, run_sweep
+from posture_opt.study.sweep_run import grid_points, parse_param, run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEM = ROOT / "problems" / "push-box.yaml"

@@ -28,9 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
-from posture_opt import tiebreak as tb
-from posture_opt import tiebreak_nlp as tnlp
-from posture_opt.problem import load_problem
+from posture_opt.solve import tiebreak as tb
+from posture_opt.solve import tiebreak_nlp as tnlp
+from posture_opt.problem.types import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ["push-max-least-motion", "paper-case3-upright"]

@@ -22,16 +22,16 @@ import numpy as np
 from .backends.base import STATUSES, Profile, Result
 from .backends.registry import load_profile as _load_profile_file
 from .errors import InputError
-from .loader import load_problem
-from .problem import PostureProblem as Problem
-from .summary import posture_summary
+from .problem.build import load_problem
+from .problem.types import PostureProblem as Problem
+from .problem.views import posture_summary
 
 SOLVERS_DIR = Path(__file__).resolve().parent.parent / "solvers"  # the shipped profiles (a checkout or -e install)
 
 
 def __getattr__(name):
     if name == "Resolver":  # the warm-started re-solver (resolve.py), imported when asked for
-        from .resolve import Resolver
+        from .solve.resolve import Resolver
 
         return Resolver
     raise AttributeError(name)
@@ -66,7 +66,7 @@ def profile_path(path_or_name) -> Path:
 def solve(problem: Problem, profile, seed: int | None = None) -> Result:
     """Solve ``problem`` with ``profile`` (a Profile, a path, or a shipped name). seed None: one is
     drawn and recorded in the Result (``result.seed``), so the run can be repeated."""
-    from .runner import run_profile
+    from .solve.runner import run_profile
 
     return run_profile(problem, load_profile(profile), seed)
 

@@ -14,15 +14,15 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from posture_opt.backends import ipopt, ipopt_check
+from posture_opt.backends.ipopt import backend as ipopt, check as ipopt_check
 from posture_opt.backends.base import gap
 from posture_opt.backends.registry import load_profile
-from posture_opt.backends.smooth import SmoothOps
+from posture_opt.backends.ipopt.smooth import SmoothOps
 from posture_opt.cli import main
 from posture_opt.errors import InputError
 from posture_opt.model.objectives import EXACT, OBJECTIVES
-from posture_opt.problem import load_problem
-from posture_opt.runner import run_profile
+from posture_opt.problem.types import load_problem
+from posture_opt.solve.runner import run_profile
 
 from conftest import PALM_XZ_M, PAPER_CASES, SOLVERS, case3_curve_residual
 

@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 import yaml
 
-from posture_opt.backends import ga, grid, ipopt
+from posture_opt.backends import ga, grid
+from posture_opt.backends.ipopt import backend as ipopt
 from posture_opt.backends.base import Profile, gap
 from posture_opt.cli import main
-from posture_opt.problem import PostureProblem, load_problem
+from posture_opt.problem.types import PostureProblem, load_problem
 from posture_opt.statics import check_wrenches, posture_data
 from posture_opt.statics.balanced import PROGRAMS
 from posture_opt.statics.design import NO_BALANCE_VIOLATION, BalancedObjective
@@ -149,7 +150,7 @@ def route_balanced_nlp(mp: pytest.MonkeyPatch) -> None:
     """ipopt.py takes the statics NLP (ipopt_push.build_push_nlp) where objective.kind.statics;
     a balanced problem's kind is a torque kind, so until ipopt.py reads problem.statics_objective
     (as resolve.py does) its build_nlp is routed to build_push_nlp for them. Harmless once it does."""
-    from posture_opt.backends.ipopt_push import build_push_nlp
+    from posture_opt.backends.ipopt.equilibrium import build_push_nlp
 
     torque_nlp = ipopt.build_nlp
 
@@ -214,8 +215,8 @@ def test_backends_agree(balanced, backend_results, case):
 def test_ipopt_nlp_wrenches(balanced, ipopt_dispatch):
     """IPOPT's own wrenches (the NLP's w at its answer) balance the push: its statics rows meet
     the tolerance and its objective is the program's at its posture."""
-    from posture_opt.backends import nlp as nlp_mod
-    from posture_opt.backends.ipopt_push import build_push_nlp
+    from posture_opt.backends.ipopt import nlp as nlp_mod
+    from posture_opt.backends.ipopt.equilibrium import build_push_nlp
 
     p = balanced[3]
     prof = SMALL["ipopt"]()

@@ -1,4 +1,4 @@
-"""posture_opt.fastcall: buffers and compiled code give CasADi's own results, bit for bit.
+"""posture_opt.numerics.fastcall: buffers and compiled code give CasADi's own results, bit for bit.
 
 References are independent of the module: ``fn.map(N).call(...)`` converted with ``np.array``,
 as ``PostureProblem.evaluate_batch`` does. Compiled libraries go to a per-test cache folder; the
@@ -18,8 +18,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from posture_opt import fastcall
-from posture_opt.fastcall import BLOCK, BatchCaller, compile_function, compiled_batch, interpreted_batch
+from posture_opt.numerics import fastcall
+from posture_opt.numerics.fastcall import BLOCK, BatchCaller, compile_function, compiled_batch, interpreted_batch
 
 ROOT = Path(__file__).resolve().parents[1]
 N_DESIGNS = 10_000
@@ -171,8 +171,8 @@ def test_bad_inputs_say_what_is_expected():
 CHILD = textwrap.dedent("""
     import json, sys, time
     import numpy as np
-    from posture_opt.problem import load_problem
-    from posture_opt.fastcall import compile_function, BatchCaller
+    from posture_opt.problem.types import load_problem
+    from posture_opt.numerics.fastcall import compile_function, BatchCaller
     cache, start_at = sys.argv[1], float(sys.argv[2])
     p = load_problem(sys.argv[3])
     fn = p.functions["evaluate"]

@@ -89,7 +89,7 @@ def test_four_errors_one_line_each_first_line_alone(capsys):
                     "constraints[1]"]
     assert all(re.match(r"error: \S+four-errors\.yaml:\d+: key ", line) for line in lines)
     with pytest.raises(InputError) as exc:
-        from posture_opt.problem import load_problem
+        from posture_opt.problem.types import load_problem
 
         load_problem(CORPUS / "four-errors.yaml")
     assert len(exc.value.all) == 4 and str(exc.value).splitlines()[0] == exc.value.message()
@@ -179,7 +179,7 @@ def _spec_of(path):
         return load_profile(path).options
     if path.parent.name == "robots":
         return load_robot_file(path)[0]
-    from posture_opt.params import extract  # a problem's $parameters take their defaults first
+    from posture_opt.problem.params import extract  # a problem's $parameters take their defaults first
 
     return validate(ProblemFile, extract(load_yaml(path))[0])
 
@@ -327,7 +327,7 @@ N_MUTANTS = 250
 
 def test_seeded_mutants_load_or_raise_input_error(tmp_path):
     from posture_opt.backends.registry import load_profile
-    from posture_opt.problem import load_problem
+    from posture_opt.problem.types import load_problem
 
     rng = random.Random(0)
     shutil.copytree(PROBLEMS, tmp_path / "problems")

@@ -20,7 +20,7 @@ from pathlib import Path
 
 PKG = Path(__file__).resolve().parents[1] / "posture_opt"
 # The one cycle known and owned elsewhere (backends/, another engineer breaks it): expected until then.
-KNOWN_CYCLES = [{"posture_opt.backends.ipopt", "posture_opt.backends.ipopt_push"}]
+KNOWN_CYCLES = [{"posture_opt.backends.ipopt.backend", "posture_opt.backends.ipopt.equilibrium"}]
 
 
 def module_name(path: Path) -> str:
@@ -108,8 +108,8 @@ def cycles(g: dict[str, set[str]]) -> list[set[str]]:
 
 def test_graph_sees_the_package():
     g = graph(module_level_only=True)
-    assert "posture_opt.report.comparison" in g["posture_opt.report.tables"]
-    assert "posture_opt.report.styles" in g["posture_opt.report.figures"]
+    assert "posture_opt.study.comparison" in g["posture_opt.report.tables"]
+    assert "posture_opt.report.styles" in g["posture_opt.report.case_figures"]
 
 
 def test_no_import_cycle_at_module_level():

@@ -18,12 +18,13 @@ import dataclasses
 import numpy as np
 import pytest
 
-from posture_opt.backends import grid, ipopt
-from posture_opt.backends import ipopt_starts as st
+from posture_opt.backends import grid
+from posture_opt.backends.ipopt import backend as ipopt
+from posture_opt.backends.ipopt import starts as st
 from posture_opt.backends.base import gap
 from posture_opt.backends.registry import load_profile
-from posture_opt.problem import load_problem
-from posture_opt.report.comparison import build_comparison
+from posture_opt.problem.types import load_problem
+from posture_opt.study.comparison import build_comparison
 
 from conftest import PAPER_CASES, PROBLEMS, ROOT, SOLVERS
 

@@ -22,11 +22,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from posture_opt import push_tradeoff
-from posture_opt.backends import ipopt_eps, nsga2
+from posture_opt.statics import tradeoff as push_tradeoff
+from posture_opt.backends.ipopt import eps as ipopt_eps
+from posture_opt.backends import nsga2
 from posture_opt.backends.base import Profile
 from posture_opt.backends.registry import get_backend, load_profile
-from posture_opt.problem import load_problem
+from posture_opt.problem.types import load_problem
 from posture_opt.report import pareto
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -18,7 +18,8 @@ import pytest
 import yaml
 
 import posture_opt as po
-from posture_opt.backends import grid, ipopt, nlp
+from posture_opt.backends import grid
+from posture_opt.backends.ipopt import backend as ipopt, nlp
 from posture_opt.backends.base import Profile
 from posture_opt.statics import balanced, lp
 from posture_opt.statics.contacts import posture_data, statics_spec
@@ -148,8 +149,8 @@ def test_resolver_and_sweep_over_a_push_param(compiles, tmp_path):
     """A Resolver over the push direction re-uses its NLP and answers as cold solves; a sweep
     worker's points re-use theirs (solve_point, in this process), and a sweep on the local
     cluster gives the answers of separate solves."""
-    from posture_opt.resolve import Resolver
-    from posture_opt.sweep import parse_param, run_sweep, solve_point
+    from posture_opt.solve.resolve import Resolver
+    from posture_opt.study.sweep_run import parse_param, run_sweep, solve_point
 
     data = problem_dict("push-box", PUSH_PARAMS)
     data["robot"] = str(PROBLEMS / data["robot"])
@@ -201,7 +202,7 @@ def test_bad_push_values_are_input_errors(values, fragment):
 def test_push_tradeoff_programs_are_shared_and_answer_as_written():
     """pareto-push-margin (the push trade-off, push_tradeoff.py) with the direction as a parameter:
     a new direction re-uses the K_j programs and gives the written problem's objectives."""
-    from posture_opt import push_tradeoff
+    from posture_opt.statics import tradeoff as push_tradeoff
 
     data = problem_dict("pareto-push-margin", {"push_dir_x": 1.0, "push_dir_z": 0.0})
     base = po.Problem.from_dict(data, base_dir=PROBLEMS)

@@ -21,14 +21,14 @@ from posture_opt.backends import ga as ga_backend
 from posture_opt.commands import compare as compare_cmd
 from posture_opt.commands import reproduce as reproduce_cmd
 from posture_opt.errors import InputError
-from posture_opt.problem import load_problem
-from posture_opt.report import figures as figs
+from posture_opt.problem.types import load_problem
+from posture_opt.report import case_figures as figs
 from posture_opt.report.atomic import MARKER
 from posture_opt.report.case import SECTION_TITLES
 from posture_opt.report.markdown import parse_tables
 from posture_opt.report.paper import objective_from_metrics
 from posture_opt.report.tables import METRIC_LABELS
-from posture_opt.summary import metrics_dict
+from posture_opt.problem.views import metrics_dict
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -443,7 +443,7 @@ def test_interrupt_while_solving_keeps_earlier_report(earlier, monkeypatch):
 
 @pytest.fixture
 def no_solving(monkeypatch):
-    import posture_opt.runner as solve_mod
+    import posture_opt.solve.runner as solve_mod
 
     calls = []
     monkeypatch.setattr(solve_mod, "run_profile", lambda *a, **k: calls.append(a) or pytest.fail("solved"))
@@ -490,7 +490,7 @@ TINY_PNG = PNG_SIGNATURE + bytes.fromhex(
 def fast_figures(monkeypatch):
     """Figures replaced by a 1x1 PNG (their content is tested above), the trajectory's figure writer
     by nothing: reproduce's own logic stays, its cost goes."""
-    import posture_opt.trajectory.figures as traj_figs
+    import posture_opt.plotting.trajectory_plots as traj_figs
 
     monkeypatch.setattr(figs, "save", _tiny_save)
     monkeypatch.setattr(traj_figs, "write_figures", lambda out_dir, problem, traj, **kw: [])
@@ -561,7 +561,7 @@ _REAL_WORKER = reproduce_cmd._run_case_in_worker
 def _fast_worker(*args):
     """reproduce's worker with fast_figures' stand-ins (a spawned process has no monkeypatch of its own;
     in the test's process fast_figures has put them in already, and undoes them)."""
-    import posture_opt.trajectory.figures as traj_figs
+    import posture_opt.plotting.trajectory_plots as traj_figs
 
     figs.save = _tiny_save
     traj_figs.write_figures = lambda out_dir, problem, traj, **kw: []
@@ -603,7 +603,7 @@ def test_reproduce_splits_the_cases(jobs, workers, own):
 
 
 def test_reproduce_one_batch_thread_per_process(monkeypatch):
-    from posture_opt.fastcall import default_threads
+    from posture_opt.numerics.fastcall import default_threads
 
     monkeypatch.setenv("POSTURE_OPT_THREADS", "2")
     with reproduce_cmd.one_thread_each(2):
@@ -625,7 +625,7 @@ def test_reproduce_missing_files_is_input_error(tmp_path, no_solving):
 def test_gap_sense_for_minimize():
     """Case 2 minimizes: a worse (larger) F has a positive gap and share."""
     from posture_opt.backends.base import Profile, make_result
-    from posture_opt.report.comparison import build_comparison
+    from posture_opt.study.comparison import build_comparison
 
     p = load_problem(ROOT / "problems" / "paper-case2.yaml")
     prof = lambda n, b: Profile(n, b, "", None)  # noqa: E731

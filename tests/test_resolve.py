@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import posture_opt as po
-from posture_opt.resolve import Resolver
+from posture_opt.solve.resolve import Resolver
 
 from conftest import PROBLEMS
 

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 import posture_opt as po
-from posture_opt.backends import nlp
+from posture_opt.backends.ipopt import nlp
 from posture_opt.errors import InputError
 
 from conftest import PROBLEMS
@@ -124,7 +124,7 @@ def _rows(folder):
 
 
 def test_sweep_equals_separate_solves(files, tmp_path):
-    from posture_opt.sweep import parse_param, run_sweep
+    from posture_opt.study.sweep_run import parse_param, run_sweep
 
     params = [parse_param("box_x_m=0.50:0.53:2"), parse_param("box_z_m=0.66:0.75:10")]
     done = run_sweep(files["problem"], files["profile"], params, tmp_path / "s", seed=1, workers=2)
@@ -164,7 +164,7 @@ def test_resume_after_sigint_redoes_no_finished_point(files, tmp_path):
 def test_scheduler_address(files, tmp_path):
     from distributed import LocalCluster
 
-    from posture_opt.sweep import parse_param, run_sweep
+    from posture_opt.study.sweep_run import parse_param, run_sweep
 
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         done = run_sweep(files["problem"], files["profile"], [parse_param("box_z_m=0.68,0.72")], tmp_path / "c",

@@ -21,13 +21,13 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from posture_opt import tiebreak
+from posture_opt.solve import tiebreak
 from posture_opt.backends.base import Profile
 from posture_opt.backends.registry import load_profile
 from posture_opt.cli import main
-from posture_opt.problem import load_problem
+from posture_opt.problem.types import load_problem
 from posture_opt.report.answer import set_words
-from posture_opt.runner import run_profile
+from posture_opt.solve.runner import run_profile
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEM = ROOT / "problems/push-max-least-motion.yaml"

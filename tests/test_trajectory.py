@@ -14,7 +14,7 @@ import pytest
 
 from posture_opt.commands import trajectory as cmd
 from posture_opt.errors import InputError
-from posture_opt.problem import load_problem
+from posture_opt.problem.types import load_problem
 from posture_opt.trajectory import PROFILES, make_profile, plan_trajectory, time_grid
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -397,7 +397,7 @@ def test_reach_tolerance_is_summarys(problem, dx, reached):
     step exactly when summary.unreachable_limbs does (reach margin below minus the problem's
     tolerance), and at a reached straight end the elbows take the one-sided limit, not the
     clamped IK's 0."""
-    from posture_opt.summary import unreachable_limbs
+    from posture_opt.problem.views import unreachable_limbs
 
     target = _straight_arm_target(dx)
     ev = problem.evaluate(target)
@@ -431,7 +431,7 @@ def test_singular_end_of_the_quintic_is_at_rest(problem):
 def test_figures_are_byte_stable(problem, paper_run, tmp_path):
     """A second write of the same trajectory gives the same bytes (no SVG date, fixed ids): the
     reproduce report's trajectory folder only changes when the trajectory does."""
-    from posture_opt.trajectory.figures import write_figures
+    from posture_opt.plotting.trajectory_plots import write_figures
 
     traj = plan_trajectory(problem, TARGET, make_profile(), 0.2)
     names = write_figures(tmp_path, problem, traj)
@@ -447,7 +447,7 @@ def test_save_figure_shared_by_the_report(tmp_path):
     from matplotlib.figure import Figure
 
     from posture_opt.plotting.save import save_figure
-    from posture_opt.report import figures as report_figs
+    from posture_opt.report import case_figures as report_figs
 
     def fig():
         f = Figure(figsize=(2, 2))
@@ -475,7 +475,7 @@ class _Steps:
                                                   (4.0, 4e-5, 101, 0.04), (1.0, 0.3, 5, 0.3), (100.0, 0.04, 229, 0.44)],
                          ids=["paper", "25fps", "dt=2ms", "max-steps", "uneven", "long"])
 def test_gif_frames_real_time_and_capped(T, dt, frames, frame_s):
-    from posture_opt.trajectory.figures import GIF_MAX_FRAMES, gif_frames
+    from posture_opt.plotting.trajectory_plots import GIF_MAX_FRAMES, gif_frames
 
     steps = _Steps(T, dt)
     idx, seconds = gif_frames(steps)
@@ -488,7 +488,7 @@ def test_gif_frames_real_time_and_capped(T, dt, frames, frame_s):
 def test_gif_of_small_steps_is_subsampled(problem, tmp_path):
     from PIL import Image
 
-    from posture_opt.trajectory.figures import write_gif
+    from posture_opt.plotting.trajectory_plots import write_gif
 
     traj = plan_trajectory(problem, TARGET, make_profile("trapezoid", 0.4), 0.01)  # 41 steps of 10 ms
     assert write_gif(tmp_path / "v.gif", problem, traj) == 11

@@ -251,7 +251,7 @@ def test_table2_from_the_urdf_robot(capsys, problem_copy):
 
 @pytest.mark.parametrize("name", ["paper-case1", "paper-case2", "paper-case3"])
 def test_paper_cases_with_the_urdf_robot(problem_copy, name):
-    from posture_opt.problem import load_problem
+    from posture_opt.problem.types import load_problem
 
     yaml_p = load_problem(problem_copy / f"{name}.yaml")
     urdf_p = load_problem(urdf_copy(problem_copy, name))

@@ -16,7 +16,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..summary import design_dict, joints_list, metrics_dict, objective_dict, pose_dict
+from ..problem.views import design_dict, joints_list, metrics_dict, objective_dict, pose_dict
 
 STATUSES = ("optimal", "feasible", "infeasible", "failed")
 

@@ -57,7 +57,7 @@ from pydantic import Field, field_validator
 from ..config.validate import Strict
 from .base import Profile, make_result, sense_sign
 from .registry import profile_error
-from ..summary import design_dict, named_values
+from ..problem.views import design_dict, named_values
 from .unmet import UnmetTally
 
 

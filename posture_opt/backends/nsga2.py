@@ -47,9 +47,9 @@ import numpy as np
 from deap import base, tools
 from pydantic import ConfigDict, Field, model_validator
 
-from .. import push_tradeoff
+from ..statics import tradeoff as push_tradeoff
 from ..config.validate import Strict
-from ..summary import design_dict
+from ..problem.views import design_dict
 from .base import make_result
 from .ga import _seeded_global_random
 from .ga import available as ga_available

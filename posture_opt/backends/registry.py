@@ -17,9 +17,9 @@ from ..config.yamlio import format_key, load_yaml
 from ..errors import InputError
 from .base import Profile, check_backend
 
-BACKENDS = {"ga": "posture_opt.backends.ga", "ipopt": "posture_opt.backends.ipopt",
+BACKENDS = {"ga": "posture_opt.backends.ga", "ipopt": "posture_opt.backends.ipopt.backend",
             "grid": "posture_opt.backends.grid", "cmaes": "posture_opt.backends.cmaes",
-            "nsga2": "posture_opt.backends.nsga2", "ipopt_eps": "posture_opt.backends.ipopt_eps"}
+            "nsga2": "posture_opt.backends.nsga2", "ipopt_eps": "posture_opt.backends.ipopt.eps"}
 
 
 def get_backend(name: str):

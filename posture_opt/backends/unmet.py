@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..constraints import limb_reached, torque_within
+from ..problem.constraints import limb_reached, torque_within
 
 
 class UnmetTally:

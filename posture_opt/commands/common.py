@@ -15,7 +15,7 @@ def parse_pose_arg(problem, text: str):
 
     Unnamed design variables keep their initial values. Values outside the bounds are errors.
     """
-    from ..summary import design_dict, design_from_file_units
+    from ..problem.views import design_dict, design_from_file_units
 
     file_values = list(design_dict(problem, problem.initial_design).values())
     names = [v.name for v in problem.design]

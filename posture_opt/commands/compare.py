@@ -55,7 +55,7 @@ def figure_formats(args):
 def load_inputs(problem_path, solver_paths):
     """The problem and its profiles, every bad input an InputError."""
     from ..backends.registry import load_profile
-    from ..problem import load_problem
+    from ..problem.types import load_problem
 
     problem = load_problem(problem_path)
     if problem.objective is None:
@@ -76,7 +76,7 @@ def run(args) -> int:
     from ..report.atomic import atomic_dir, prepare_stage
     from ..report.case import terminal_table, write_case_report
     from ..report.statics_section import terminal_text as statics_text
-    from ..study import run_comparison
+    from ..study.run import run_comparison
 
     formats = figure_formats(args)  # a bad --formats fails here, before any solving
     problem, profiles = load_inputs(args.problem, args.solver)

@@ -20,8 +20,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..problem import load_problem  # casadi: imported here, not at --help
-    from ..summary import posture_summary
+    from ..problem.types import load_problem  # casadi: imported here, not at --help
+    from ..problem.views import posture_summary
 
     problem = load_problem(args.problem)
     design = parse_pose_arg(problem, args.pose) if args.pose else problem.initial_design

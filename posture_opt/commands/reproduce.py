@@ -91,7 +91,7 @@ def run_case(case: str, problem, profiles, seed, folder: Path):
     from ..report.case import write_case_report
     from ..report.tables import design_fmt
     from ..report.trajectory import write_trajectory
-    from ..study import run_comparison
+    from ..study.run import run_comparison
 
     c = run_comparison(problem, profiles, seed)
     extra, note = [], ""
@@ -119,7 +119,7 @@ def write_via_trajectory(problem, target_design, folder: Path) -> tuple[list, st
     import numpy as np
 
     from ..report.doc import Figure, Heading, Para
-    from ..trajectory.io import write_outputs
+    from ..report.trajectory_files import write_outputs
     from ..trajectory.plan import plan_trajectory
     from ..trajectory.profiles import DEFAULT_DT_S, make_profile
 
@@ -289,7 +289,7 @@ def one_thread_each(jobs: int):
 def run(args) -> int:
     from ..report.atomic import atomic_dir, prepare_stage
     from ..report.case import terminal_table
-    from ..report.comparison import build_comparison
+    from ..study.comparison import build_comparison
     from ..report.index import write_index
     from ..report.statics_section import terminal_text as statics_text
 

@@ -96,10 +96,10 @@ def analyse(problem, design, weight_N, push_N, spec, objective="max_ratio") -> d
 
 
 def run(args) -> int:
-    from ..problem import load_problem
+    from ..problem.types import load_problem
     from ..statics import statics_spec
     from ..statics.settings import resolve_statics
-    from ..summary import design_dict, unreachable_limbs
+    from ..problem.views import design_dict, unreachable_limbs
 
     problem = load_problem(args.problem)
     design = parse_pose_arg(problem, args.pose) if args.pose else problem.initial_design
@@ -159,7 +159,7 @@ def _push_source(cfg, res) -> str:
 def to_json(problem, spec, design, cfg, res) -> dict:
     import numpy as np
 
-    from ..summary import design_dict, pose_dict
+    from ..problem.views import design_dict, pose_dict
 
     data, imb = res["data"], res["imbalance"]
     tiny_N = 1e-6 * cfg.weight_N  # a normal force below this carries no meaningful CoP or friction use

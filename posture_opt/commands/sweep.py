@@ -31,7 +31,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from ..errors import InputError
-    from ..sweep import parse_param, run_sweep
+    from ..study.sweep_run import parse_param, run_sweep
 
     if args.workers is not None and args.workers < 1:
         raise InputError("command line", "--workers", "an integer >= 1", str(args.workers))
@@ -45,7 +45,7 @@ def run(args) -> int:
                          args.resume, bar.update)
     finally:
         bar.close()
-    from ..report.sweep import write_sweep_report
+    from ..report.sweep_maps import write_sweep_report
 
     import json
     from pathlib import Path

@@ -163,7 +163,7 @@ def _design_of(problem, path: str, doc: dict, where: str):
         if not lo - 1e-9 <= value <= hi + 1e-9:
             raise InputError(path, key, f"a value within [{lo:g}, {hi:g}] {v.unit}", f"{value:g}")
         out.append(float(value))
-    from ..summary import design_from_file_units
+    from ..problem.views import design_from_file_units
 
     return design_from_file_units(problem, out)
 
@@ -196,9 +196,9 @@ def check_out_dir(out) -> None:
 
 
 def run(args) -> int:
-    from ..problem import load_problem
+    from ..problem.types import load_problem
     from ..report.atomic import atomic_dir, prepare_stage
-    from ..trajectory.io import write_outputs
+    from ..report.trajectory_files import write_outputs
     from ..trajectory.plan import plan_trajectory
     from ..trajectory.profiles import make_profile, time_grid
 

@@ -35,8 +35,8 @@ def check_file(path: str) -> str:
 
         load_robot(path)  # any tree: where the planar IK does not fit, problems take the numerical one
     elif kind == "problem":
-        from ..config.warnings import problem_warnings
-        from ..problem import load_problem
+        from ..problem.warnings import problem_warnings
+        from ..problem.types import load_problem
 
         for w in problem_warnings(load_problem(path)):  # loads, but probably not what was meant
             print(f"warning: {w}", file=sys.stderr)

@@ -8,7 +8,7 @@ Every report opens with the answer in words (answer.py) beside ONE figure overla
 the paper's and the optimal postures; the tables follow.
 
 ``write_case_report`` writes into a folder as it is (the caller makes it atomic, see atomic.py). It
-renders the Comparison it is given (``posture_opt.study`` solves and computes the statics) and
+renders the Comparison it is given (``posture_opt.study.run`` solves and computes the statics) and
 names the paper (its figures, its tables) only for a problem with a ``reference`` block.
 """
 
@@ -20,11 +20,11 @@ from pathlib import Path
 import numpy as np
 
 from ..model.objectives import METRIC_NAMES
-from . import figures as figs
+from . import case_figures as figs
 from . import html, markdown, statics_section, tables
-from . import push as push_mod
+from . import push_section as push_mod
 from .answer import answer_blocks
-from .comparison import Comparison, comparison_json, display_path, is_certified, split_timings
+from ..study.comparison import Comparison, comparison_json, display_path, is_certified, split_timings
 from .doc import Answer, Bullets, Document, Figure, Heading, Para
 from .paper import PRINTED_DECIMALS, metric_differs, source_of, verdict
 from .text import format_table

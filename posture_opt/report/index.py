@@ -9,12 +9,12 @@ from pathlib import Path
 
 from ..model.objectives import METRIC_NAMES
 from . import html, markdown, tables
-from .comparison import Comparison
+from ..study.comparison import Comparison
 from .answer import case_line
 from .case import TIMINGS
 from .doc import Answer, Bullets, Document, Figure, Heading, Para, Table
 from .paper import PRINTED_DECIMALS, units
-from .push import short_name
+from .push_section import short_name
 
 DASH = tables.DASH
 
@@ -142,7 +142,7 @@ def index_answer(cases, folder) -> Answer:
     """The index's opening: each case's answer in words (answer.case_line) beside ONE side view
     overlaying the initial posture and the three optima (figures/cases_posture)."""
     from ..plotting.side_view import figure_overlay
-    from .figures import _design_text, save
+    from .case_figures import _design_text, save
     from .styles import INITIAL_COLOR
 
     first: Comparison = cases[0][1]
@@ -211,7 +211,7 @@ def write_index(folder, cases, wall_time_s: float, seed, trajectory_note: str = 
     blocks = [Figure(snap, "Case 3: side-view snapshots from the initial posture to the optimum (the paper's Fig. 11).")
               ] if (folder / f"{snap}.png").exists() else []
     doc = build_index(cases, seed, trajectory_note, blocks, push_max_blocks(folder), index_answer(cases, folder))
-    from .figures import as_written
+    from .case_figures import as_written
 
     doc.blocks = as_written(doc.blocks, folder)  # an SVG link only where an SVG was written
     paths = {"md": folder / "index.md", "html": folder / "index.html", "timings": folder / TIMINGS}

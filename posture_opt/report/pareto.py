@@ -19,10 +19,10 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from .. import push_tradeoff
+from ..statics import tradeoff as push_tradeoff
 from .doc import Figure as FigureBlock
 from .doc import Heading, Para, Table
-from .figures import save
+from .case_figures import save
 
 PARETO_BACKENDS = ("nsga2", "ipopt_eps")
 TRADEOFF_TEXT = ("What is traded (posture_opt/push_tradeoff.py): a point is a posture θ holding a push P between 0 and "

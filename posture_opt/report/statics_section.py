@@ -1,6 +1,6 @@
 """The "Statics" section of a comparison report (issue 6, item 4): rendering only.
 
-Its numbers are ``Comparison.statics``, computed by ``posture_opt.study.compute_statics``,
+Its numbers are ``Comparison.statics``, computed by ``posture_opt.study.run.compute_statics``,
 JSON-ready:
 
     kind            "fixed": the report's problem has fixed forces;
@@ -26,12 +26,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import figures as figs
-from . import push as push_mod
+from . import case_figures as figs
+from . import push_section as push_mod
 from . import tables
 from .doc import Figure, Heading, Para, Table
 from .paper import table_label
-from .statics_data import statics_of
+from ..study.statics_data import statics_of
 from .styles import DASH, INITIAL_COLOR, solver_color
 
 

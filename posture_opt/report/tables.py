@@ -17,7 +17,7 @@ import math
 
 from ..model.objectives import METRIC_NAMES
 from . import numbers
-from .comparison import Comparison
+from ..study.comparison import Comparison
 from .doc import Table
 from .paper import PRINTED_DECIMALS, source_of, units
 from .styles import DASH, METRIC_LABELS

@@ -26,8 +26,8 @@ def write_trajectory(problem, target_design, folder, target_label: str) -> tuple
     Never raises for a trajectory problem: a missing package or a failure becomes the note.
     """
     try:
-        from ..trajectory.figures import write_figures
-        from ..trajectory.io import summary_dict, write_csv, write_json
+        from ..plotting.trajectory_plots import write_figures
+        from .trajectory_files import summary_dict, write_csv, write_json
         from ..trajectory.plan import plan_trajectory
         from ..trajectory.profiles import DEFAULT_DT_S, make_profile
     except ImportError as exc:  # the trajectory package is not installed in this tree

@@ -15,9 +15,9 @@ forces' moment imbalance; design.py: the max_push_force objective of a design
 from .contacts import (PostureBatch, PostureData, StaticsSpec, net_wrench, posture_at_design, posture_data,
                        push_of, resolve_weight, statics_spec, torques_of)
 from .equilibrium import FAMILIES, Statics, StaticsResult, check_wrenches
-from .push import fixed_force_imbalance, largest_push, push_bisection
+from .largest_push import fixed_force_imbalance, largest_push, push_bisection
 from .settings import ResolvedStatics, resolve_statics
-from .summary import statics_summary
+from .overview import statics_summary
 
 __all__ = ["PostureBatch", "PostureData", "StaticsSpec", "Statics", "StaticsResult", "FAMILIES", "check_wrenches",
            "net_wrench", "ResolvedStatics", "resolve_statics", "posture_at_design", "posture_data", "push_of",

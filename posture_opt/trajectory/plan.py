@@ -9,7 +9,7 @@ With the design path X(t) = X_B + s(t) (X_T - X_B) (profiles.py) and pose p(t) =
     r(t)     = closure(p(t), q(t))  residual of every contact (position m, rotation rad)
 
 All steps go through one mapped call per Function. A step is marked when the IK cannot reach a
-limb (``posture_opt.summary.unreachable_limbs``, the one test: a reach margin below minus the problem's tolerance,
+limb (``posture_opt.problem.views.unreachable_limbs``, the one test: a reach margin below minus the problem's tolerance,
 a lateral mismatch, a joint past its position limit) or a torque passes its limit
 |tau_i| > tau_max_i; ``issues`` names the time, limb or joint and value.
 At an unreachable step q is the IK's clamped answer (its limb misses the contact: the closure
@@ -37,8 +37,8 @@ from dataclasses import dataclass, field, replace
 import casadi as ca
 import numpy as np
 
-from ..constraints import is_met, torque_within
-from ..summary import unreachable_limbs
+from ..problem.constraints import is_met, torque_within
+from ..problem.views import unreachable_limbs
 from .profiles import VelocityProfile, time_grid, time_of_progress
 
 SNAPSHOT_EVERY_S = 0.8  # the paper's Fig. 11: every 4 steps of 0.2 s

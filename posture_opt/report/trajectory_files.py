@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model.objectives import METRIC_NAMES
-from ..summary import design_dict
+from ..problem.views import design_dict
 
 
 def csv_header(problem) -> list[str]:
@@ -106,14 +106,14 @@ def write_outputs(out_dir: Path, problem, traj, start_design, target_design, fig
                   stems=None, gif: bool = True) -> list[str]:
     """trajectory.csv, the exports, the figures (unless figures=False; ``stems`` and ``gif`` as
     figures.write_figures') and summary.json; returns the names."""
-    from .exports import write_exports
+    from ..trajectory.exports import write_exports
 
     out_dir = Path(out_dir)
     files = ["trajectory.csv"]
     write_csv(out_dir / "trajectory.csv", problem, traj)
     files += write_exports(out_dir, problem, traj)
     if figures:
-        from .figures import write_figures
+        from ..plotting.trajectory_plots import write_figures
 
         files += write_figures(out_dir, problem, traj, stems=stems, gif=gif)
     files.append("summary.json")

@@ -29,10 +29,10 @@ import copy
 
 import numpy as np
 
-from .statics.balanced import BalancedProgram, objective_function
-from .statics.contacts import PostureBatch
-from .statics.contacts import batch_torques, world_wrenches
-from .statics.rows import local_slices
+from .balanced import BalancedProgram, objective_function
+from .contacts import PostureBatch
+from .contacts import batch_torques, world_wrenches
+from .rows import local_slices
 
 
 def applies(problem) -> bool:

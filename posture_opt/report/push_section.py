@@ -3,7 +3,7 @@ is compared with, and the shape of the optimum set.
 
 Postures compared, all evaluated with the push problem's own statics settings (weight,
 friction, cones, CoP, torque limits: ``statics_data.push_block``), solved and gathered by
-``posture_opt.study`` (this module solves nothing):
+``posture_opt.study.run`` (this module solves nothing):
 
 - the initial posture (the problem's initial design; "the paper's initial posture (Table N)"
   where it is the initial posture of the fixed-force problem with a ``reference`` block);
@@ -24,9 +24,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..summary import design_dict
+from ..problem.views import design_dict
 from .paper import table_label
-from .statics_data import push_block
+from ..study.statics_data import push_block
 
 SET_TOL_N = 1e-3  # pushes within this of P_opt count as optimal (LP tolerance ~1e-6 N; GA/grid polish ~1e-6)
 SLAB_CHECKS = 12

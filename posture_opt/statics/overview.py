@@ -23,7 +23,7 @@ import numpy as np
 
 from .contacts import posture_at_design, push_of, statics_spec
 from .equilibrium import Statics
-from .push import fixed_force_imbalance, largest_push
+from .largest_push import fixed_force_imbalance, largest_push
 from .settings import resolve_statics
 
 

@@ -27,7 +27,7 @@ from matplotlib.ticker import MaxNLocator
 from ..plotting.save import save_figure
 from ..plotting.side_view import FORCE_SCALE_M_PER_N, add_legend, draw_posture
 from . import numbers
-from .comparison import Comparison, ratio_pct
+from ..study.comparison import Comparison, ratio_pct
 from .paper import units
 from .styles import INFEASIBLE_COLOR, INITIAL_COLOR, solver_color
 

@@ -42,8 +42,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..model.objectives import ExactOps
-from .seeds import seed_state
+from ...model.objectives import ExactOps
+from ..seeds import seed_state
 
 
 @dataclass(frozen=True)

@@ -15,16 +15,16 @@ from pathlib import Path
 import numpy as np
 
 from . import constraints as cons
-from .config.problem_file import POSE_KEYS, ProblemFile
-from .config.validate import validate
-from .config.yamlio import Document, load_yaml
-from .errors import InputError
+from ..config.problem_file import POSE_KEYS, ProblemFile
+from ..config.validate import validate
+from ..config.yamlio import Document, load_yaml
+from ..errors import InputError
 from .ik_choice import choose_ik
-from .model import spatial
-from .model.objectives import OBJECTIVES
-from .model.robot import load_robot
+from ..model import spatial
+from ..model.objectives import OBJECTIVES
+from ..model.robot import load_robot
 from .params import extract
-from .problem import ContactTarget, DesignVar, Objective, PostureProblem, StaticsSettings, _pose_expr, build_functions
+from .types import ContactTarget, DesignVar, Objective, PostureProblem, StaticsSettings, _pose_expr, build_functions
 
 
 def load_problem(path) -> PostureProblem:
@@ -172,7 +172,7 @@ def _tie_break(doc, spec, objectives):
     """The tie_break block (posture_opt/tiebreak.py): a single objective's secondary, or None."""
     if spec.tie_break is None:
         return None
-    from .tiebreak import TieBreak
+    from ..solve.tiebreak import TieBreak
 
     if objectives:
         raise doc.error(("tie_break",), "a tie-break of a single objective (no objectives: list; a Pareto problem "
@@ -193,7 +193,7 @@ def _objective(doc, o, where: tuple) -> Objective:
 
 def _gravity(doc, spec, robot) -> tuple | None:
     """The problem's gravity vector [m/s^2] (``gravity: true`` = [0, 0, -9.81]), or None."""
-    from .model.gravity import DEFAULT_GRAVITY_MPS2
+    from ..model.gravity import DEFAULT_GRAVITY_MPS2
 
     g = spec.gravity
     if g is None or g is False:
@@ -238,7 +238,7 @@ def _statics_settings(doc, spec, objective, gravity: bool = False) -> StaticsSet
                              "under forces: equilibrium finds its own push)", "nothing",
                              doc.line(("statics", "push", "force_N")))
     if st is None and spec.forces == "equilibrium":  # under gravity the block may be left out: its defaults
-        from .config.problem_file import StaticsFileSpec
+        from ..config.problem_file import StaticsFileSpec
 
         st = StaticsFileSpec()
     if st is None:

@@ -29,8 +29,8 @@ import math
 import re
 from dataclasses import dataclass, replace
 
-from .config.yamlio import Document
-from .errors import InputError
+from ..config.yamlio import Document
+from ..errors import InputError
 
 NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 PLACES = ("contacts.<contact>.position_m[i]", "contacts.<contact>.force_N[i]", "contacts.<contact>.moment_Nm[i]",

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
+from ..errors import InputError
 
 MAX_POINTS = 100_000
 
@@ -78,8 +78,8 @@ def grid_points(params: list[SweepParam]) -> list[dict]:
 
 @lru_cache(maxsize=8)
 def _loaded(problem_path: str, profile_path: str, _stamp: tuple):
-    from .api import load_profile
-    from .loader import load_problem
+    from ..api import load_profile
+    from ..problem.build import load_problem
 
     return load_problem(problem_path), load_profile(profile_path)
 
@@ -92,10 +92,10 @@ def solve_point(problem_path: str, profile_path: str, values: dict, seed: int) -
     try:
         stamp = (os.path.getmtime(problem_path), os.path.getmtime(profile_path))
         problem, profile = _loaded(problem_path, profile_path, stamp)
-        from .runner import run_profile
+        from ..solve.runner import run_profile
 
         r = run_profile(problem.with_params(**values), profile, seed)
-        from .summary import metrics_dict
+        from ..problem.views import metrics_dict
 
         row.update(status=r.status, objective=r.objective_value, design=r.design_file_units,
                    violations=r.violations, message=r.message, certified=r.certified,
@@ -161,7 +161,7 @@ def run_sweep(problem_path, profile_path, params: list[SweepParam], out, seed: i
               workers: int | None = None, resume: bool = False, progress=None) -> dict:
     """Solve every point not finished yet; returns {point index: row}. ``progress(done, total)``
     is called as points complete."""
-    from .loader import load_problem
+    from ..problem.build import load_problem
 
     out = Path(out)
     problem = load_problem(problem_path)  # bad input fails here, before any worker starts
@@ -170,7 +170,7 @@ def run_sweep(problem_path, profile_path, params: list[SweepParam], out, seed: i
         if p.name not in known:
             names = ", ".join(sorted(known)) or "none"
             raise InputError("command line", "--param", f"a parameter of {problem.name} ({names})", f"'{p.name}'")
-    from .api import load_profile, profile_path as resolve
+    from ..api import load_profile, profile_path as resolve
 
     profile_path = resolve(profile_path)
     load_profile(profile_path)

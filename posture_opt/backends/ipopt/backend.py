@@ -51,18 +51,18 @@ import casadi as ca
 import numpy as np
 from pydantic import Field, field_validator
 
-from ..config.validate import Strict
-from ..errors import InputError
+from ...config.validate import Strict
+from ...errors import InputError
 from . import nlp as nlp_mod
-from .base import Profile, make_result, sense_sign, violation_at
-from .ipopt_check import refused_options
-from .ipopt_push import build_push_nlp
-from .ipopt_starts import StartPlan, plan_starts
+from ..base import Profile, make_result, sense_sign, violation_at
+from .check import refused_options
+from .equilibrium import build_push_nlp
+from .starts import StartPlan, plan_starts
 from .nlp import PostureNLP, ipopt_options
-from .registry import profile_error
+from ..registry import profile_error
 from .smooth import SmoothOps
-from .unmet import UnmetTally
-from ..summary import design_dict, named_values
+from ..unmet import UnmetTally
+from ...problem.views import design_dict, named_values
 
 name = "ipopt"
 certifies = False  # IPOPT's "optimal" is a local optimum
@@ -246,7 +246,7 @@ def solve(problem, profile: Profile, seed: int | None):
             evaluations += int(st.get("n_call_nlp_f", rec["iterations"]))
             xf = np.array(sol["x"]).ravel()
         except Exception as exc:  # noqa: BLE001 - one start's failure must not end the multi-start
-            from ..runner import caused_by_interrupt
+            from ...solve.runner import caused_by_interrupt
 
             if caused_by_interrupt(exc):  # Ctrl-C inside IPOPT: the whole solve stops
                 raise KeyboardInterrupt from exc

@@ -34,10 +34,10 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from .errors import InputError
-from .model import ik as ik_mod
-from .model import ik_numeric
-from .model.robot import Robot, forward_kinematics
+from ..errors import InputError
+from ..model import ik as ik_mod
+from ..model import ik_numeric
+from ..model.robot import Robot, forward_kinematics
 
 ROW_NAMES = ("x", "y", "z", "rot_x", "rot_y", "rot_z")
 

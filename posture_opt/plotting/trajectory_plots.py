@@ -27,9 +27,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from ..plotting.save import save_figure
-from ..plotting.side_view import (add_legend, draw_forces, draw_posture, draw_scene, force_note,
-                                  legend_handles)
+from .save import save_figure
+from .side_view import add_legend, draw_forces, draw_posture, draw_scene, force_note, legend_handles
 
 BAD = "tab:red"
 GIF_MIN_FRAME_S = 0.04  # 25 frames a second at most

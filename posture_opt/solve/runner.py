@@ -15,10 +15,10 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from .backends.base import Profile, Result, make_result
-from .backends.registry import get_backend
-from .backends.seeds import draw_seed
-from .errors import InputError
+from ..backends.base import Profile, Result, make_result
+from ..backends.registry import get_backend
+from ..backends.seeds import draw_seed
+from ..errors import InputError
 
 
 def run_profile(problem, profile: Profile, seed: int | None = None) -> Result:

@@ -104,8 +104,8 @@ def _scores(problem, D, q_initial=None):
 def apply(problem, result):
     """The Result of ``result``'s backend with its answer replaced by the tie-break's choice
     (module docstring); ``result`` as it is when the problem has no tie-break or no answer."""
-    from .backends.base import Profile, make_result, sense_sign
-    from .summary import design_dict
+    from ..backends.base import Profile, make_result, sense_sign
+    from ..problem.views import design_dict
 
     tb = getattr(problem, "tie_break", None)
     if tb is None or not result.found:
@@ -182,7 +182,7 @@ def _ends(problem, sn, best, q_initial, floor, floor_nlp, s, T_max):
     """Each design variable's least and largest value over the designs of S with T <= T_max (deg;
     inf: all of S), by the extent NLPs from the chosen x, every end the constraint layer confirms:
     ({"min", "max", "confirmed", "solves"}, iterations), or (None, 0) without an NLP answer."""
-    from .summary import design_dict
+    from ..problem.views import design_dict
 
     if sn is None or best is None or best[2] is None:
         return None, 0

@@ -47,8 +47,8 @@ class SetNLP:
 def set_nlp(problem) -> SetNLP | None:
     """The programs for ``problem`` (its ``tie_break.kind``), or None where the backend NLP cannot
     be built (closure rows no variable moves are off)."""
-    from .backends.ipopt import Options, build_nlp
-    from .backends.ipopt_push import build_push_nlp
+    from ..backends.ipopt.backend import Options, build_nlp
+    from ..backends.ipopt.equilibrium import build_push_nlp
 
     opts = Options(ipopt=IPOPT_OPTIONS)
     build = build_push_nlp if problem.statics_objective else build_nlp
@@ -65,7 +65,7 @@ def set_nlp(problem) -> SetNLP | None:
 def _compile(problem, base, kind: str, opts):
     import casadi as ca
 
-    from .backends.nlp import compile_nlp
+    from ..backends.ipopt.nlp import compile_nlp
 
     x, p = ca.SX.sym("x", base.lbx.size), ca.SX.sym("p", base.program.size1_in(1))
     q_initial, floor = ca.SX.sym("q_initial", base.n_q), ca.SX.sym("floor")

@@ -36,9 +36,9 @@ from dataclasses import dataclass, replace
 import casadi as ca
 import numpy as np
 
-from ..config.yamlio import load_yaml
-from ..constraints import Violations, limited_joint_indices, row_excess, unmet_rows
-from ..errors import InputError
+from ...config.yamlio import load_yaml
+from ...problem.constraints import Violations, limited_joint_indices, row_excess, unmet_rows
+from ...errors import InputError
 
 DEFAULT_IPOPT = {"tol": 1e-10, "constr_viol_tol": 1e-10, "max_iter": 500, "bound_relax_factor": 0.0}
 STATICS = "statics"  # the group whose NLP rows are the statics program's (normalized by the weight)

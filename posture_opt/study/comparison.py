@@ -1,6 +1,6 @@
 """The data of a comparison report: what several solver profiles answered on one problem, and
 how the answers compare. A leaf of report/: pure data and helpers, no solving (the solves are
-``posture_opt.study``'s) and no rendering.
+``posture_opt.study.run``'s) and no rendering.
 
 The comparison, for results R_k with objective values F_k (recomputed by the shared Functions):
 
@@ -28,8 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from ..backends.base import Result, gap, sense_sign
-from ..summary import design_dict, metrics_dict
-from . import paper
+from ..problem.views import design_dict, metrics_dict
+from ..report import paper
 
 
 

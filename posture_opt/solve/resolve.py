@@ -24,8 +24,8 @@ import time
 
 import numpy as np
 
-from .backends.base import Profile, Result, make_result
-from .backends.ipopt_push import build_push_nlp
+from ..backends.base import Profile, Result, make_result
+from ..backends.ipopt.equilibrium import build_push_nlp
 from .runner import run_profile
 
 WARM = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
@@ -36,7 +36,7 @@ class Resolver:
     """A warm-started IPOPT for one problem family; ``resolve(**params) -> Result``."""
 
     def __init__(self, problem, profile="ipopt", seed: int = 0, jit: bool = False):
-        from .api import load_profile
+        from ..api import load_profile
 
         prof = load_profile(profile)
         if prof.backend != "ipopt":
@@ -51,13 +51,13 @@ class Resolver:
         self.last: Result | None = None
 
     def _nlp(self, problem):
-        from .backends import ipopt
+        from ..backends.ipopt import backend as ipopt
 
         pfile = str(self.profile.path) if self.profile.path else self.profile.name
         build = build_push_nlp if problem.statics_objective else ipopt.build_nlp
         if not self.jit:
             return build(problem, self.options, pfile)
-        from .backends import nlp as nlp_mod
+        from ..backends.ipopt import nlp as nlp_mod
 
         with nlp_mod.jit_compiled():
             return build(problem, self.options, pfile)

@@ -23,14 +23,14 @@ from pathlib import Path
 
 import numpy as np
 
-from . import runner
-from .backends.base import Profile
-from .report.comparison import Comparison, build_comparison, display_path
-from .report.paper import source_of
-from .report.push import push_rows
-from .report.statics_data import fixed_force_block, posture_list, push_block, statics_of
-from .summary import design_dict
-from .statics.settings import GRAVITY
+from ..solve import runner
+from ..backends.base import Profile
+from .comparison import Comparison, build_comparison, display_path
+from ..report.paper import source_of
+from ..report.push_section import push_rows
+from .statics_data import fixed_force_block, posture_list, push_block, statics_of
+from ..problem.views import design_dict
+from ..statics.settings import GRAVITY
 
 CASE_FILES = (("case 1", "paper-case1.yaml"), ("case 2", "paper-case2.yaml"), ("case 3", "paper-case3.yaml"))
 FORCES_FILE = "paper-initial.yaml"  # the fixed forces (the paper's Table 2) examined beside a push problem
@@ -78,7 +78,7 @@ class Companions:
 
 
 def load_companions(pm, forces_file: str = FORCES_FILE, case_files=CASE_FILES) -> Companions:
-    from .problem import load_problem
+    from ..problem.types import load_problem
 
     folder = Path(pm.path).parent
     fp = None
@@ -108,7 +108,7 @@ def certifying_profiles(profiles) -> list[Profile]:
     out = [p for p in profiles if p.backend in REFERENCE_BACKENDS]
     if out:
         return out
-    from .backends.ipopt import Options
+    from ..backends.ipopt.backend import Options
 
     return [Profile("ipopt-default", "ipopt", "IPOPT with the backend's default options", Options())]
 

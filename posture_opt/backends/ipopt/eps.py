@@ -54,13 +54,13 @@ import time
 import numpy as np
 from pydantic import Field
 
-from . import ipopt
-from .. import push_tradeoff
-from .base import Profile, make_result, violation_at
-from .ipopt_push import build_push_nlp
-from .nsga2 import front_entries, front_tolerance, non_dominated, signs
-from ..resolve import WARM
-from ..summary import design_dict
+from . import backend as ipopt
+from ...statics import tradeoff as push_tradeoff
+from ..base import Profile, make_result, violation_at
+from .equilibrium import build_push_nlp
+from ..nsga2 import front_entries, front_tolerance, non_dominated, signs
+from ...solve.resolve import WARM
+from ...problem.views import design_dict
 
 name = "ipopt_eps"
 certifies = False
@@ -83,8 +83,8 @@ def single_objective_problem(problem, kind_name: str):
     """The problem file with ``objective: {kind: kind_name}`` and no ``objectives:`` (its parameter
     values kept); under forces: equilibrium a torque kind gets statics.push.force_N 0 when the file
     has none (the loader needs the push a torque objective's wrenches balance)."""
-    from ..config.yamlio import Document, load_yaml
-    from ..loader import build_problem
+    from ...config.yamlio import Document, load_yaml
+    from ...problem.build import build_problem
 
     src = problem._source if problem._source is not None else load_yaml(problem.path)
     data = copy.deepcopy(src.data)

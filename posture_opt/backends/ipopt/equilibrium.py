@@ -52,10 +52,10 @@ import casadi as ca
 import numpy as np
 
 from . import nlp as nlp_mod
-from .base import sense_sign
+from ..base import sense_sign
 from .smooth import SmoothOps
-from ..statics.contacts import point_normal_frames
-from ..statics.rows import local_slices, statics_rows
+from ...statics.contacts import point_normal_frames
+from ...statics.rows import local_slices, statics_rows
 
 
 class _WrenchStart:
@@ -74,7 +74,7 @@ class _WrenchStart:
         pose = problem.pose_of(np.asarray(d, float).ravel())
         q = np.asarray(q, float).ravel()
         try:
-            from ..statics.contacts import posture_data
+            from ...statics.contacts import posture_data
 
             data = posture_data(problem, pose, q)
             r = po.statics.solve(data, po.weight_N, None, "max_push")
@@ -107,7 +107,7 @@ class _BalancedStart:
         d = np.asarray(d, float).ravel()
         q = np.asarray(q, float).ravel()
         try:
-            from ..statics.contacts import posture_data
+            from ...statics.contacts import posture_data
 
             data = posture_data(problem, problem.pose_of(d), q)
             r = bo.at_data(data)

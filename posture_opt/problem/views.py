@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .config.problem_file import POSE_KEYS
+from ..config.problem_file import POSE_KEYS
 from .constraints import limb_reasons
-from .model.objectives import METRIC_NAMES
+from ..model.objectives import METRIC_NAMES
 
 
 def pose_dict(pose) -> dict:

@@ -1,6 +1,6 @@
 """Warnings about a problem that loads but is probably not what its author meant.
 
-``problem_warnings(problem)`` takes a loaded problem (``posture_opt.problem.load_problem``) and
+``problem_warnings(problem)`` takes a loaded problem (``posture_opt.problem.types.load_problem``) and
 returns one sentence per warning, each naming the file (and the key and line where there is
 one), in the form of the error messages, without the ``error:`` prefix:
 
@@ -12,7 +12,7 @@ one), in the form of the error messages, without the ``error:`` prefix:
 
 from __future__ import annotations
 
-from .yamlio import load_yaml
+from ..config.yamlio import load_yaml
 
 
 def problem_warnings(problem) -> list[str]:
@@ -25,7 +25,7 @@ def problem_warnings(problem) -> list[str]:
 
 
 def _unreachable_initial_pose(problem, doc) -> list[str]:
-    from ..summary import posture_summary  # the model: imported when a problem exists
+    from .views import posture_summary  # the model: imported when a problem exists
 
     s = posture_summary(problem, problem.initial_design)
     if not s["unreachable"]:

@@ -27,10 +27,10 @@ import casadi as ca
 import numpy as np
 
 from . import constraints as cons
-from .model import ik as ik_mod
-from .model import ik_numeric
-from .model.objectives import EXACT, METRIC_NAMES, ObjectiveKind, metrics
-from .model.robot import Robot, forward_kinematics, jacobian_ad
+from ..model import ik as ik_mod
+from ..model import ik_numeric
+from ..model.objectives import EXACT, METRIC_NAMES, ObjectiveKind, metrics
+from ..model.robot import Robot, forward_kinematics, jacobian_ad
 
 @dataclass(frozen=True)
 class DesignVar:
@@ -158,7 +158,7 @@ class PostureProblem:
     def with_params(self, **values) -> "PostureProblem":
         """A new problem with other parameter values (file units), validated as the file is;
         the compiled Functions (and the solvers compiled from them) are shared, not rebuilt."""
-        from .loader import build_problem
+        from .build import build_problem
         from .params import check_values
 
         if self._source is None:
@@ -173,7 +173,7 @@ class PostureProblem:
         validated alone; None (the full path, with its file-and-line messages) otherwise."""
         from dataclasses import replace
 
-        from .config.problem_file import ContactTargetSpec
+        from ..config.problem_file import ContactTargetSpec
 
         fields = {"position_m": "position_m", "force_N": "force_N", "moment_Nm": "moment_Nm"}
         changed = [p for p in self.params if p.name in new and new[p.name] != p.value]
@@ -202,7 +202,7 @@ class PostureProblem:
     @classmethod
     def from_dict(cls, data: dict, base_dir=None) -> "PostureProblem":
         """A problem from a dict shaped like a problem file (the same validation and messages)."""
-        from .loader import problem_from_dict
+        from .build import problem_from_dict
 
         return problem_from_dict(data, base_dir)
 
@@ -218,7 +218,7 @@ class PostureProblem:
         """Body weight [N]: under gravity the robot's, M |g| (at the whole-body COM); else the
         statics block's (at the body point), or None."""
         if self.gravity_mps2 is not None:
-            from .model.gravity import weight_N
+            from ..model.gravity import weight_N
 
             return weight_N(self.robot, self.gravity_mps2)
         return None if self.statics is None else self.statics.weight_N
@@ -239,7 +239,7 @@ class PostureProblem:
         """The statics evaluator (statics/design.py): the largest push (PushObjective), or under a
         torque objective the balanced one (BalancedObjective); its programs shared by with_params
         copies (the weight, push and direction are their data, bound per problem)."""
-        from .statics.design import BalancedObjective, PushObjective
+        from ..statics.design import BalancedObjective, PushObjective
 
         if "statics_objective" not in self._cache:
             balanced = self.objective is not None and not self.objective.kind.statics
@@ -371,7 +371,7 @@ class PostureProblem:
         no C compiler) keeps CasADi's interpreter, through the same buffers."""
         caller = self._cache.get("batch")
         if caller is None:  # looked up once per problem: a batch loop (the grid's polish) calls this often
-            from .fastcall import compiled_batch
+            from ..numerics.fastcall import compiled_batch
 
             caller = self._cache["batch"] = compiled_batch(self.functions["evaluate"])
         out = caller(design=np.atleast_2d(np.asarray(designs, float)), p=self.param_values)
@@ -397,7 +397,7 @@ class PostureProblem:
         """The statics program's values in an evaluate output (design.py's fill), then every other
         objective at its answer's torques (objectives_of_tau)."""
         out = self._push_objective().fill(out, ok, q)
-        from . import push_tradeoff
+        from ..statics import tradeoff as push_tradeoff
 
         if "objectives" in out and push_tradeoff.applies(self):  # the others at the largest push (push_tradeoff.py)
             obj = np.atleast_2d(out["objective"])[:, 0]
@@ -432,7 +432,7 @@ def _pose_expr(design, fixed_pose, d):
 
 def load_problem(path) -> PostureProblem:
     """Load, validate and build a problem file; every failure is an InputError (loader.py)."""
-    from .loader import load_problem as load
+    from .build import load_problem as load
 
     return load(path)
 
@@ -470,7 +470,7 @@ def build_functions(robot: Robot, ik_setup, design, fixed_pose, targets, objecti
     tau_map = sum((ca.mtimes(J.T, W[:, k]) for k, J in enumerate(jac)), ca.SX.zeros(n, 1))
     fns = {}
     if gravity_mps2 is not None:
-        from .model import gravity
+        from ..model import gravity
 
         tau_g = gravity.gravity_torques(robot, frames, q, gravity_mps2)
         tau_map = tau_map + tau_g
