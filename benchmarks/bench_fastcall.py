@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT))
 
 from posture_opt.numerics import fastcall  # noqa: E402
 from posture_opt.numerics.fastcall import BLOCK, BatchCaller, compile_function  # noqa: E402
-from posture_opt.problem.types import load_problem  # noqa: E402
+from posture_opt.problem.build import load_problem  # noqa: E402
 
 CASES = ("paper-case1", "paper-case2", "paper-case3")
 SIZES = (1_000, 10_000, 100_000)
@@ -127,7 +127,7 @@ def main(argv=None):
             return lambda D: caller(design=D, **extra)
 
         # (a): evaluate_batch as it was before fastcall (kept as evaluate_batch_mapped once
-        # problem.py calls fastcall), else evaluate_batch itself
+        # problem/types.py calls fastcall), else evaluate_batch itself
         base = getattr(p, "evaluate_batch_mapped", None) or p.evaluate_batch
         out = {"(a) evaluate_batch (mapped call, DM to numpy)": base}
         if base != p.evaluate_batch:
@@ -200,8 +200,8 @@ def main(argv=None):
         f"are the best of {args.reps} interleaved repetitions, each a loop of calls lasting ~50 ms.")
     say()
     say("Methods: (a) `PostureProblem.evaluate_batch` before fastcall (`evaluate_batch_mapped` where "
-        "problem.py keeps it: one `fn.map(N)` call, cached per N, DM outputs converted with `np.array`; "
-        "thread map from 256 poses); *evaluate_batch today*: problem.py's own, where it calls fastcall; "
+        "problem/types.py keeps it: one `fn.map(N)` call, cached per N, DM outputs converted with `np.array`; "
+        "thread map from 256 poses); *evaluate_batch today*: problem/types.py's own, where it calls fastcall; "
         "(b) `BatchCaller(fn)`: the same interpreted Function through `Function.buffer()`, blocks of "
         f"{BLOCK}; (c) `compiled_batch(fn)`: the `ca.cse`'d Function and its {BLOCK}-point map compiled to "
         "C. *serial* / *threads*: CasADi's thread map over blocks never / always (from 2 blocks); "

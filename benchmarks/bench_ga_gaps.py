@@ -39,7 +39,7 @@ def worker(seeds: int) -> dict:
     Only API both trees have: load_problem, load_profile, backends.ga.solve, Result fields."""
     from posture_opt.backends import ga
     from posture_opt.backends.registry import load_profile
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
 
     profile = load_profile(Path("solvers") / "ga-tuned.yaml")
     out = {"options": profile.options.model_dump(), "cases": {}}
@@ -69,8 +69,8 @@ def run_worker(python: str, tree: Path, seeds: int) -> dict:
 def certificates() -> dict:
     """{case: F*} from this tree's grid (solvers/grid.yaml), in this process."""
     from posture_opt.backends.registry import load_profile
-    from posture_opt.problem.types import load_problem
-    from posture_opt.solve.runner import run_profile
+    from posture_opt.problem.build import load_problem
+    from posture_opt.solving.runner import run_profile
 
     grid = load_profile(ROOT / "solvers" / "grid.yaml")
     out = {}

@@ -39,7 +39,7 @@ sys.path.insert(0, str(ROOT))
 
 from posture_opt.numerics.fastcall import compiled_batch, interpreted_batch  # noqa: E402
 from posture_opt.model import ik_numeric  # noqa: E402
-from posture_opt.problem.types import load_problem  # noqa: E402
+from posture_opt.problem.build import load_problem  # noqa: E402
 
 PAPER = ("problems/paper-case1.yaml", "problems/paper-case1-numerical-ik.yaml")
 OTHERS = ("tests/reference/humanoid24-lean.yaml", "tests/reference/g1-stance.yaml")

@@ -77,7 +77,7 @@ def reachable_postures(problem, n: int, seed: int = 7):
 
 
 def work_lp(tree: Path, repeat: int) -> dict:
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
     from posture_opt.statics import Statics, statics_spec
 
     problem = load_problem(tree / "problems" / "push-max.yaml")
@@ -115,9 +115,9 @@ def work_lp(tree: Path, repeat: int) -> dict:
 
 def work_backend(tree: Path, profile: str, seed) -> dict:
     from posture_opt.backends.registry import load_profile
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
     try:
-        from posture_opt.solve.runner import run_profile
+        from posture_opt.solving.runner import run_profile
     except ImportError:  # an older tree (before the rename of solve.py)
         from posture_opt.solve import run_profile
 

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 import posture_opt as po
-from posture_opt.solve.resolve import Resolver
+from posture_opt.solving.resolve import Resolver
 
 ROOT = Path(__file__).resolve().parents[1]
 

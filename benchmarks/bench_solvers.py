@@ -53,8 +53,8 @@ def bench_throughput(problem, n=30000):
 def main():
     from posture_opt.backends.base import gap
     from posture_opt.backends.registry import load_profile
-    from posture_opt.problem.types import load_problem
-    from posture_opt.solve.runner import run_profile
+    from posture_opt.problem.build import load_problem
+    from posture_opt.solving.runner import run_profile
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=10)

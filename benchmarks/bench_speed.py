@@ -159,7 +159,7 @@ def reference_ga(rev: str = BASE_REV):
 # ---- measurements ----------------------------------------------------------------------------------
 def _load(case: str, solver: str):
     from posture_opt.backends.registry import load_profile
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
 
     return load_problem(ROOT / "problems" / f"{case}.yaml"), load_profile(ROOT / "solvers" / f"{solver}.yaml")
 
@@ -311,7 +311,7 @@ def bench_ga(F_star: dict, repeat: int, seeds: int, seeds_wide: int) -> dict:
 
 
 def bench_cmaes(F_star: dict) -> list[dict]:
-    from posture_opt.solve.runner import run_profile
+    from posture_opt.solving.runner import run_profile
 
     rows = []
     for case in CASES:

@@ -1,4 +1,4 @@
-"""The tie-break's second stage (posture_opt/tiebreak.py): which polish finds the least secondary, how fast.
+"""The tie-break's second stage (posture_opt/solving/tiebreak.py): which polish finds the least secondary, how fast.
 
 On problems/push-max-least-motion.yaml (and paper-case3-upright.yaml), with F_ref and the set
 S = {feasible d : F(d) >= F_ref - t} of the tie-break (the 4096-point Sobol sample, computed once,
@@ -28,9 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
-from posture_opt.solve import tiebreak as tb
-from posture_opt.solve import tiebreak_nlp as tnlp
-from posture_opt.problem.types import load_problem
+from posture_opt.solving import tiebreak as tb
+from posture_opt.solving import tiebreak_nlp as tnlp
+from posture_opt.problem.build import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ["push-max-least-motion", "paper-case3-upright"]

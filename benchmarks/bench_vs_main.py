@@ -30,10 +30,10 @@ WORKER = r"""
 import json, sys, time
 root = sys.argv[1]
 sys.path.insert(0, root)
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 from posture_opt.backends.registry import load_profile
 try:
-    from posture_opt.solve.runner import run_profile
+    from posture_opt.solving.runner import run_profile
 except ImportError:
     from posture_opt.solve import run_profile
 out = {}

@@ -14,8 +14,8 @@ Names are loaded on first use, so ``import posture_opt`` (and the CLI's ``--help
 
 __version__ = "0.1.0"
 
-_API = ("Problem", "Result", "Profile", "STATUSES", "InputError", "load_problem", "load_profile", "solve", "evaluate",
-        "shipped_profiles", "Resolver")
+_API = ("Problem", "Result", "Profile", "STATUSES", "InputError", "load_problem", "problem_from_dict", "load_profile",
+        "solve", "evaluate", "shipped_profiles", "Resolver")
 
 
 def __getattr__(name):

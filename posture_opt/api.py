@@ -1,7 +1,7 @@
 """The Python API: load a problem, pick a solver profile, solve, read the Result.
 
     import posture_opt as po
-    problem = po.load_problem("problems/paper-case1.yaml")   # or po.Problem.from_dict({...})
+    problem = po.load_problem("problems/paper-case1.yaml")   # or po.problem_from_dict({...}, base_dir)
     result = po.solve(problem, "ipopt", seed=0)               # a shipped profile by name, or a path
     result.status, result.objective_value, result.design_file_units, result.violations
     po.evaluate(problem, {"Px": 0.05, "Pz": 0.70, "Ry": -5.0})  # one posture, file units (m, deg)
@@ -15,58 +15,28 @@ file (or ``<problem dict>``), key, line, what was expected and what was found.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from .backends.base import STATUSES, Profile, Result
-from .backends.registry import load_profile as _load_profile_file
+from .backends.registry import load_profile, shipped_profiles
 from .errors import InputError
-from .problem.build import load_problem
+from .problem.build import load_problem, problem_from_dict
 from .problem.types import PostureProblem as Problem
 from .problem.views import posture_summary
 
-SOLVERS_DIR = Path(__file__).resolve().parent.parent / "solvers"  # the shipped profiles (a checkout or -e install)
-
 
 def __getattr__(name):
-    if name == "Resolver":  # the warm-started re-solver (resolve.py), imported when asked for
-        from .solve.resolve import Resolver
+    if name == "Resolver":  # the warm-started re-solver (solving/resolve.py), imported when asked for
+        from .solving.resolve import Resolver
 
         return Resolver
     raise AttributeError(name)
 
 
-def shipped_profiles() -> list[str]:
-    """Names of the shipped solver profiles (solvers/*.yaml)."""
-    return sorted(p.stem for p in SOLVERS_DIR.glob("*.yaml")) if SOLVERS_DIR.is_dir() else []
-
-
-def load_profile(path_or_name) -> Profile:
-    """A solver profile from a YAML path, or a shipped one by name ("ipopt", "ga-tuned",
-    "sga-paper", "grid", "grid-coarse", ...)."""
-    if isinstance(path_or_name, Profile):
-        return path_or_name
-    return _load_profile_file(profile_path(path_or_name))
-
-
-def profile_path(path_or_name) -> Path:
-    """The file of a profile given by path or by shipped name."""
-    text = str(path_or_name)
-    path = Path(text)
-    if not path.suffix and not path.exists():
-        named = SOLVERS_DIR / f"{text}.yaml"
-        if not named.is_file():
-            raise InputError("profile", "name", "a profile file or a shipped profile name "
-                             f"({', '.join(shipped_profiles())})", f"'{text}'")
-        path = named
-    return path
-
-
 def solve(problem: Problem, profile, seed: int | None = None) -> Result:
     """Solve ``problem`` with ``profile`` (a Profile, a path, or a shipped name). seed None: one is
     drawn and recorded in the Result (``result.seed``), so the run can be repeated."""
-    from .solve.runner import run_profile
+    from .solving.runner import run_profile
 
     return run_profile(problem, load_profile(profile), seed)
 
@@ -88,5 +58,6 @@ def evaluate(problem: Problem, pose) -> dict:
     return posture_summary(problem, design)
 
 
-__all__ = ["Problem", "Result", "Profile", "STATUSES", "InputError", "load_problem", "load_profile", "solve",
+__all__ = ["Problem", "Result", "Profile", "STATUSES", "InputError", "load_problem", "problem_from_dict",
+           "load_profile", "solve",
            "evaluate", "shipped_profiles"]  # and Resolver, imported when asked for (__getattr__)

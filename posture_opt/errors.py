@@ -70,3 +70,15 @@ def short_repr(value, limit: int = 60) -> str:
     """A compact repr for 'found ...' in messages."""
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def caused_by_interrupt(exc: BaseException) -> bool:
+    """True when ``exc`` carries a KeyboardInterrupt: CasADi's C++ layer turns Ctrl-C into a
+    SystemError or RuntimeError whose context (or text) is the KeyboardInterrupt."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        seen.add(id(exc))
+        if isinstance(exc, KeyboardInterrupt) or "KeyboardInterrupt" in str(exc):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False

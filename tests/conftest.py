@@ -12,7 +12,7 @@ SOLVERS = ROOT / "solvers"
 
 @pytest.fixture(scope="session")
 def initial_problem():
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
 
     return load_problem(PROBLEMS / "paper-initial.yaml")
 
@@ -39,7 +39,7 @@ def case3_curve_residual(px_m, pz_m, ry_rad):
 @pytest.fixture(scope="module")
 def paper_problems():
     """The three paper cases, loaded once per test module, keyed 1, 2, 3."""
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
 
     return {c: load_problem(PROBLEMS / f"{n}.yaml") for c, n in PAPER_CASES.items()}
 

@@ -10,7 +10,7 @@ import pytest
 from posture_opt.backends import cmaes
 from posture_opt.backends.base import gap, sense_sign
 from posture_opt.backends.registry import get_backend, load_profile
-from posture_opt.solve.runner import run_profile
+from posture_opt.solving.runner import run_profile
 
 from conftest import SOLVERS
 

@@ -20,7 +20,8 @@ from posture_opt.backends import ga, ga_ops
 from posture_opt.backends.base import Profile, gap, sense_sign
 from posture_opt.backends.registry import load_profile
 from posture_opt.errors import InputError
-from posture_opt.problem.types import PostureProblem, load_problem
+from posture_opt.problem.build import load_problem
+from posture_opt.problem.types import PostureProblem
 
 from conftest import fake_violations
 
@@ -229,7 +230,7 @@ def test_negative_seed_is_its_own_seed_mod_2_32(problems, paper):
 
 def test_no_seed_reports_the_one_drawn(problems, paper):
     """The one seed rule (run_profile): None draws a seed, recorded in the Result, that replays the run."""
-    from posture_opt.solve.runner import run_profile
+    from posture_opt.solving.runner import run_profile
 
     r = run_profile(problems[2], small(paper, population=10, generations=2), None)
     assert isinstance(r.seed, int)

@@ -18,8 +18,8 @@ from posture_opt.backends.base import gap, sense_sign
 from posture_opt.backends.registry import load_profile
 from posture_opt.backends.unmet import UnmetTally
 from posture_opt.errors import InputError
-from posture_opt.problem.types import load_problem
-from posture_opt.solve.runner import run_profile
+from posture_opt.problem.build import load_problem
+from posture_opt.solving.runner import run_profile
 
 from conftest import PALM_XZ_M, PAPER_CASES, SOLVERS, case3_curve_residual, fake_violations
 

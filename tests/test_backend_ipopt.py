@@ -21,8 +21,8 @@ from posture_opt.backends.ipopt.smooth import SmoothOps
 from posture_opt.cli import main
 from posture_opt.errors import InputError
 from posture_opt.model.objectives import EXACT, OBJECTIVES
-from posture_opt.problem.types import load_problem
-from posture_opt.solve.runner import run_profile
+from posture_opt.problem.build import load_problem
+from posture_opt.solving.runner import run_profile
 
 from conftest import PALM_XZ_M, PAPER_CASES, SOLVERS, case3_curve_residual
 

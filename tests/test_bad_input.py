@@ -164,10 +164,10 @@ def test_link_length_message_says_found_once(capsys, problem_copy):
     assert err.count("found") == 1 and "expected a positive link length in m, found -0.25" in err
 
 
-# ---- warnings: loads, but probably not what was meant (posture_opt/config/warnings.py) -----------
+# ---- warnings: loads, but probably not what was meant (posture_opt/problem/warnings.py) -----------
 def test_shipped_problems_have_no_warnings():
     from posture_opt.problem.warnings import problem_warnings
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
 
     for path in sorted(PROBLEMS.glob("*.yaml")):
         assert problem_warnings(load_problem(path)) == [], path
@@ -175,7 +175,7 @@ def test_shipped_problems_have_no_warnings():
 
 def test_warning_for_an_unreachable_initial_pose(problem_copy):
     from posture_opt.problem.warnings import problem_warnings
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
 
     path = problem_copy / "paper-case1.yaml"
     edit(path, "Px: {lower: 0.0,  upper: 0.15, unit: m,   initial: 0.075}",
@@ -190,7 +190,7 @@ def test_warning_for_an_unreachable_initial_pose(problem_copy):
 
 def test_warning_for_a_force_ignored_under_equilibrium(problem_copy):
     from posture_opt.problem.warnings import problem_warnings
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
 
     path = problem_copy / "push-max.yaml"
     edit(path, "r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], rpy_deg: [0, -90, 0],",

@@ -12,7 +12,8 @@ from posture_opt.backends import ga, grid
 from posture_opt.backends.ipopt import backend as ipopt
 from posture_opt.backends.base import Profile, gap
 from posture_opt.cli import main
-from posture_opt.problem.types import PostureProblem, load_problem
+from posture_opt.problem.build import load_problem, problem_from_dict
+from posture_opt.problem.types import PostureProblem
 from posture_opt.statics import check_wrenches, posture_data
 from posture_opt.statics.balanced import PROGRAMS
 from posture_opt.statics.design import NO_BALANCE_VIOLATION, BalancedObjective
@@ -68,7 +69,7 @@ def test_statics_objective_and_groups(balanced):
 def problem_of_kind(kind: str, sense: str) -> PostureProblem:
     data = yaml.safe_load((PROBLEMS / "balanced-case1.yaml").read_text())
     data["objective"] = {"kind": kind, "sense": sense}
-    return PostureProblem.from_dict(data, PROBLEMS)
+    return problem_from_dict(data, PROBLEMS)
 
 
 def cvxpy_reference(bo: BalancedObjective, data, kind: str):
@@ -149,8 +150,8 @@ def _profile(module, **options):
 def route_balanced_nlp(mp: pytest.MonkeyPatch) -> None:
     """ipopt.py takes the statics NLP (ipopt_push.build_push_nlp) where objective.kind.statics;
     a balanced problem's kind is a torque kind, so until ipopt.py reads problem.statics_objective
-    (as resolve.py does) its build_nlp is routed to build_push_nlp for them. Harmless once it does."""
-    from posture_opt.backends.ipopt.equilibrium import build_push_nlp
+    (as solving/resolve.py does) its build_nlp is routed to build_push_nlp for them. Harmless once it does."""
+    from posture_opt.backends.ipopt.equilibrium_nlp import build_push_nlp
 
     torque_nlp = ipopt.build_nlp
 
@@ -216,7 +217,7 @@ def test_ipopt_nlp_wrenches(balanced, ipopt_dispatch):
     """IPOPT's own wrenches (the NLP's w at its answer) balance the push: its statics rows meet
     the tolerance and its objective is the program's at its posture."""
     from posture_opt.backends.ipopt import nlp as nlp_mod
-    from posture_opt.backends.ipopt.equilibrium import build_push_nlp
+    from posture_opt.backends.ipopt.equilibrium_nlp import build_push_nlp
 
     p = balanced[3]
     prof = SMALL["ipopt"]()

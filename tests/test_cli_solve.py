@@ -74,7 +74,7 @@ def test_unwritable_out_is_bad_input_before_solving(capsys, tmp_path, small_ga, 
     blocker = tmp_path / "file"
     blocker.write_text("x")
 
-    monkeypatch.setattr("posture_opt.solve.runner.run_profile",
+    monkeypatch.setattr("posture_opt.solving.runner.run_profile",
                         lambda *a, **k: pytest.fail("solved before checking --out"))
     code, out, err = run(capsys, "solve", PROBLEMS / "paper-case1.yaml", "--solver", small_ga, "--out", blocker / "sub")
     assert code == 2 and "--out" in err and out == ""

@@ -23,8 +23,8 @@ import pytest
 from posture_opt.backends import ga, ga_ops, grid
 from posture_opt.backends.ipopt import backend as ipopt, nlp
 from posture_opt.backends.base import Profile, make_result
-from posture_opt.backends.ipopt.equilibrium import build_push_nlp
-from posture_opt.problem.types import load_problem
+from posture_opt.backends.ipopt.equilibrium_nlp import build_push_nlp
+from posture_opt.problem.build import load_problem
 from posture_opt.problem.views import posture_summary
 
 from conftest import PALM_XZ_M, PROBLEMS
@@ -159,7 +159,7 @@ def test_pull_agrees_across_backends(problems):
     """The pull of issue 9: palms cannot pull, so the largest push is 0 wherever the robot
     balances; grid-coarse, IPOPT and ga-tuned agree on status and F within 1e-6 N."""
     from posture_opt.backends.registry import load_profile
-    from posture_opt.solve.runner import run_profile
+    from posture_opt.solving.runner import run_profile
 
     from conftest import SOLVERS
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from posture_opt.commands import trajectory as cmd
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 from posture_opt.trajectory.exports import FILES, duration, joint_states_header
 
 ROOT = Path(__file__).resolve().parents[1]

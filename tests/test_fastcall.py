@@ -171,7 +171,7 @@ def test_bad_inputs_say_what_is_expected():
 CHILD = textwrap.dedent("""
     import json, sys, time
     import numpy as np
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
     from posture_opt.numerics.fastcall import compile_function, BatchCaller
     cache, start_at = sys.argv[1], float(sys.argv[2])
     p = load_problem(sys.argv[3])

@@ -115,7 +115,7 @@ def test_ctrl_c_inside_a_casadi_call_is_an_interruption(monkeypatch):
     'failed' row of the report but an interruption."""
     from posture_opt.api import load_problem, load_profile
     from posture_opt.backends import grid
-    from posture_opt.solve.runner import run_profile
+    from posture_opt.solving.runner import run_profile
 
     def casadi_like(*a, **k):
         try:
@@ -165,7 +165,7 @@ def test_a_long_grid_says_so_before_it_starts(capsys, monkeypatch):
     monkeypatch.setattr(grid, "_coarse", lambda *a, **k: (_ for _ in ()).throw(KeyboardInterrupt))
     with pytest.raises(KeyboardInterrupt):
         from posture_opt.api import load_problem, load_profile
-        from posture_opt.solve.runner import run_profile
+        from posture_opt.solving.runner import run_profile
 
         run_profile(load_problem(PROBLEMS / "push-max.yaml"), load_profile("grid"), 0)
     assert "each a statics program: about" in capsys.readouterr().err

@@ -20,7 +20,7 @@ import posture_opt as po
 from posture_opt.backends import ga
 from posture_opt.backends.base import Profile
 from posture_opt.model import ik_numeric, spatial
-from posture_opt.model.robot import load_robot
+from posture_opt.model.loading import load_robot
 from posture_opt.plotting.side_view import draw_posture, shared_palm_joints
 
 from conftest import PROBLEMS

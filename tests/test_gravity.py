@@ -18,8 +18,9 @@ import yaml
 from posture_opt.cli import main
 from posture_opt.errors import InputError
 from posture_opt.model import gravity, spatial
-from posture_opt.model.robot import forward_kinematics, jacobian_ad, load_robot
-from posture_opt.problem.types import load_problem
+from posture_opt.model.kinematics import forward_kinematics, jacobian_ad
+from posture_opt.model.loading import load_robot
+from posture_opt.problem.build import load_problem
 
 from conftest import PROBLEMS
 from test_urdf import N_CONFIGS, TOL, compare_with_pinocchio, pin_configuration, velocity_columns

@@ -89,7 +89,7 @@ def test_four_errors_one_line_each_first_line_alone(capsys):
                     "constraints[1]"]
     assert all(re.match(r"error: \S+four-errors\.yaml:\d+: key ", line) for line in lines)
     with pytest.raises(InputError) as exc:
-        from posture_opt.problem.types import load_problem
+        from posture_opt.problem.build import load_problem
 
         load_problem(CORPUS / "four-errors.yaml")
     assert len(exc.value.all) == 4 and str(exc.value).splitlines()[0] == exc.value.message()
@@ -172,7 +172,7 @@ def _spec_of(path):
     from posture_opt.backends.registry import load_profile
     from posture_opt.config.problem_file import ProblemFile
     from posture_opt.config.robot_file import load_robot_file
-    from posture_opt.config.validate import validate
+    from posture_opt.config.validation import validate
     from posture_opt.config.yamlio import load_yaml
 
     if path.parent.name == "solvers":
@@ -219,7 +219,7 @@ def test_booleans_refused_in_every_number_field(tmp_path, src):
     paths = list(_number_paths(data))
     assert paths
     for path in paths:
-        if path[:2] == ("options", "ipopt") or path[0] == "params":  # IPOPT's own (ipopt_check.py); params.py's
+        if path[:2] == ("options", "ipopt") or path[0] == "params":  # IPOPT's own (ipopt/check.py); params.py's
             continue
         mutant = copy.deepcopy(data)
         node = mutant
@@ -327,7 +327,7 @@ N_MUTANTS = 250
 
 def test_seeded_mutants_load_or_raise_input_error(tmp_path):
     from posture_opt.backends.registry import load_profile
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
 
     rng = random.Random(0)
     shutil.copytree(PROBLEMS, tmp_path / "problems")

@@ -1,4 +1,4 @@
-"""The numerical IK (model/ik_numeric.py) and the IK choice (ik_choice.py).
+"""The numerical IK (model/ik_numeric.py) and the IK choice (problem/ik_choice.py).
 
 Cross-checks: the analytic planar IK of model/ik.py on the paper robot (>= 500 random reachable
 poses, 1e-9 rad), an independent numpy forward kinematics on a non-planar robot (the test-local
@@ -168,10 +168,10 @@ def test_locked_joint_holds_its_value():
         data["body_pose"]["fixed"][k] = 0.0
     data["joints"] = {"locked": {"r_shoulder_roll": 0, "l_shoulder_roll": 0, "r_shoulder_yaw": 0,
                                  "l_shoulder_yaw": 0, "r_wrist_roll": 0, "l_wrist_roll": 0}}
-    p = po.Problem.from_dict(data, base_dir=REFERENCE)
+    p = po.problem_from_dict(data, base_dir=REFERENCE)
     assert p.ik_method == "planar"  # locked at 0, off the pitch joints: the planar IK fits again
     data["ik"] = "numerical"
-    pn = po.Problem.from_dict(data, base_dir=REFERENCE)
+    pn = po.problem_from_dict(data, base_dir=REFERENCE)
     locked = [p.robot.joint(n).index for n in data["joints"]["locked"]]
     assert set(locked) <= set(pn.ik.locked)
     ev_p, ev_n = p.evaluate(p.initial_design), pn.evaluate(pn.initial_design)
@@ -193,7 +193,7 @@ def test_point_contacts_close_3_rows_and_take_a_force(tmp_path):
     data["joints"] = {"locked": {"r_wrist_pitch": 0, "l_wrist_pitch": 0}}
     data["contacts"]["r_palm"]["position_m"] = [0.45, -0.2, 0.70]  # a wrist at 0 reaches elsewhere
     data["contacts"]["l_palm"]["position_m"] = [0.45, 0.2, 0.70]
-    p = po.Problem.from_dict(data, base_dir=tmp_path)
+    p = po.problem_from_dict(data, base_dir=tmp_path)
     assert p.ik_method == "numerical"
     assert p.group("closure.r_palm").rows == ("r_palm.x", "r_palm.y", "r_palm.z")
     assert p.group("closure.r_sole").size == 6
@@ -220,7 +220,7 @@ def test_point_contact_refuses_a_moment(tmp_path):
     data["robot"] = "robots/h.yaml"
     data["contacts"]["r_palm"]["moment_Nm"] = [0, 1, 0]
     with pytest.raises(po.InputError, match=r"contacts.r_palm.moment_Nm.*no moment at point contact 'r_palm'"):
-        po.Problem.from_dict(data, base_dir=tmp_path)
+        po.problem_from_dict(data, base_dir=tmp_path)
 
 
 def test_g1_closes_where_it_reports_success():

@@ -1,4 +1,4 @@
-"""IPOPT's global starts (posture_opt/backends/ipopt_starts.py, issue 11 item 1).
+"""IPOPT's global starts (posture_opt/backends/ipopt/starts.py, issue 11 item 1).
 
 F* of the paper's cases: tests/test_backend_ipopt.py (grid-certified 1, 2; by hand 3).
 F* of tests/reference/thin-basin.yaml: 0.0756634340335, the grid backend with solvers/grid.yaml
@@ -23,7 +23,7 @@ from posture_opt.backends.ipopt import backend as ipopt
 from posture_opt.backends.ipopt import starts as st
 from posture_opt.backends.base import gap
 from posture_opt.backends.registry import load_profile
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 from posture_opt.study.comparison import build_comparison
 
 from conftest import PAPER_CASES, PROBLEMS, ROOT, SOLVERS

@@ -1,7 +1,7 @@
 """Named joint angles as design variables (joints.design): the waist of humanoid19-waist.
 
 Cross-checks: a designed waist evaluates as the same problem with the waist locked at that
-angle (the locked-joint path, ik_choice.py); IPOPT's q entry equals its design variable; IPOPT,
+angle (the locked-joint path, problem/ik_choice.py); IPOPT's q entry equals its design variable; IPOPT,
 the grid and the GA find the same optimum. Refusals (exit 2): a joint designed and locked, an
 unknown joint, bounds outside the joint's limits. And with_params of a numerical-IK problem: the
 verdicts of a problem file written with the new values (the IK's seed solved again).

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from posture_opt.model.robot import forward_kinematics, jacobian_geometric
+from posture_opt.model.kinematics import forward_kinematics, jacobian_geometric
 from posture_opt.problem.views import posture_summary
 
 from conftest import PROBLEMS
@@ -133,7 +133,7 @@ def test_jacobian_against_finite_differences(initial_problem):
 
 @pytest.mark.parametrize("name", ["paper-initial", "paper-case1", "paper-case3"])
 def test_fk_of_ik_closes_every_contact(name):
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
 
     problem = load_problem(PROBLEMS / f"{name}.yaml")
     D = random_reachable_designs(problem, 200, seed=4)
@@ -182,7 +182,7 @@ def test_planar_forces_leave_roll_and_yaw_joints_unloaded(initial_problem):
 def test_undeclared_torque_limits_are_not_constraints(problem_copy):
     """Without torque_limits in the problem's constraints, torque excess is no violation."""
     from posture_opt.backends.base import violation_at
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
 
     path = problem_copy / "paper-initial.yaml"
     text = path.read_text()
@@ -261,7 +261,7 @@ def test_rotated_joint_origin_in_fk():
     import dataclasses
 
     from posture_opt.model import spatial
-    from posture_opt.model.robot import load_robot
+    from posture_opt.model.loading import load_robot
 
     robot = load_robot(PROBLEMS / "robots" / "humanoid18.yaml")
     R = spatial.euler_xyz_np(0.3, -0.2, 0.5)

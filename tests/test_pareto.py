@@ -1,5 +1,5 @@
 """Pareto fronts (issue 11 item 3): NSGA-II (backends/nsga2.py) and the IPOPT epsilon-constraint
-(backends/ipopt_eps.py) on the two Pareto problems, and the report's hypervolume (report/pareto.py).
+(backends/ipopt/eps.py) on the two Pareto problems, and the report's hypervolume (report/pareto.py).
 
 Checked on CI-cheap profiles: every front point non-dominated within a tolerance among its own
 front and feasible by the constraint layer; the front's end points within 1 % of the
@@ -7,7 +7,7 @@ single-objective optima (IPOPT's multi-start on each objective alone, the eps-co
 anchors); the GA front's hypervolume within 2 % of the IPOPT front's (reference point: the worst
 value of each objective over both fronts).
 
-pareto-push-margin is the push trade-off of posture_opt/push_tradeoff.py: a point is a posture
+pareto-push-margin is the push trade-off of posture_opt/statics/tradeoff.py: a point is a posture
 holding a push P <= F*(theta), objectives (P, the most margin of wrenches balancing P). Its
 margin programs are checked against an independent computation: a bisection on the cvxpy
 distribution program's feasibility with the torque limits lowered by the margin.
@@ -27,7 +27,7 @@ from posture_opt.backends.ipopt import eps as ipopt_eps
 from posture_opt.backends import nsga2
 from posture_opt.backends.base import Profile
 from posture_opt.backends.registry import get_backend, load_profile
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 from posture_opt.report import pareto
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -17,7 +17,7 @@ from posture_opt.backends.ipopt import backend as ipopt
 from posture_opt.backends.base import Profile, gap
 from posture_opt.cli import main
 from posture_opt.errors import InputError
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 from posture_opt.report.tables import contacts_table
 from posture_opt.statics import Statics, check_wrenches, push_of, statics_spec
 from posture_opt.statics.contacts import PostureBatch, posture_data

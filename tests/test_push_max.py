@@ -12,7 +12,7 @@ from posture_opt.backends import ga, grid
 from posture_opt.backends.ipopt import backend as ipopt, nlp
 from posture_opt.backends.base import Profile, gap
 from posture_opt.cli import main
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 from posture_opt.statics import (Statics, check_wrenches, fixed_force_imbalance, largest_push, posture_at_design,
                                  statics_spec, statics_summary)
 from posture_opt.statics.rows import local_slices, rows_function
@@ -135,7 +135,7 @@ def test_batch_matches_single_and_ik_failures(push_problem):
 
 def test_fixed_force_path_has_no_statics(initial_fixed):
     initial_fixed.evaluate_batch(np.tile(initial_fixed.initial_design, (3, 1)))
-    assert initial_fixed.group("statics") is None and "push" not in initial_fixed._cache
+    assert initial_fixed.group("statics") is None and initial_fixed.workspace.statics_objective is None
 
 
 @pytest.mark.parametrize("cone", ["pyramid", "soc"])
@@ -261,7 +261,7 @@ def test_backends_agree_on_push_max(push_problem, backend_results):
 def test_push_nlp_keeps_the_same_closure_rows(push_problem, problem_copy):
     """One closure-row rule for both IPOPT NLPs: the push NLP keeps the torque NLP's 18 rows
     (in the same order, at the head of g), and an off-plane palm target stops both before IPOPT."""
-    from posture_opt.backends.ipopt.equilibrium import build_push_nlp
+    from posture_opt.backends.ipopt.equilibrium_nlp import build_push_nlp
 
     opts = ipopt.Options()
     torque = ipopt.build_nlp(load_problem(PROBLEMS / "paper-case1.yaml"), opts)

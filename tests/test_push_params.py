@@ -1,8 +1,8 @@
 """The push's size and direction (and the weight) as problem parameters (issue 12).
 
 They are inputs of the compiled statics Functions (statics/lp.py, balanced.py) and entries of
-the statics NLPs' ``p`` (backends/ipopt_push.py), and data of the push trade-off's programs
-(push_tradeoff.py), so ``problem.with_params`` of any of them compiles nothing: every compile is
+the statics NLPs' ``p`` (backends/ipopt/equilibrium_nlp.py), and data of the push trade-off's programs
+(statics/tradeoff.py), so ``problem.with_params`` of any of them compiles nothing: every compile is
 counted here. The answers (IPOPT, the grid) equal, to 1e-9,
 those of the problem written with the values themselves; the LP's largest push along a new
 direction equals cvxpy's reference program built for that direction.
@@ -101,7 +101,7 @@ CASES = {"push-box": (PUSH_PARAMS, PUSH_VALUES, "push_nlp"),
 def test_push_params_compile_nothing_and_match_written_problems(compiles, name):
     params, values, nlp_name = CASES[name]
     data = problem_dict(name, params)
-    base = po.Problem.from_dict(data, base_dir=PROBLEMS)
+    base = po.problem_from_dict(data, base_dir=PROBLEMS)
     profiles = {k: make() for k, make in PROFILES.items()}
     first = {k: po.solve(base, prof, seed=0) for k, prof in profiles.items()}
     assert all(r.found for r in first.values()), {k: r.message for k, r in first.items()}
@@ -116,7 +116,7 @@ def test_push_params_compile_nothing_and_match_written_problems(compiles, name):
         assert getattr(p._push_objective(), "program", None) is getattr(shared, "program", None)
         assert "push_direction" in next(iter(shared.statics._fast.values())).fn.name_in()
     for v, p, got in zip(values, moved, answers):
-        ref_problem = po.Problem.from_dict(written(data, v), base_dir=PROBLEMS)
+        ref_problem = po.problem_from_dict(written(data, v), base_dir=PROBLEMS)
         assert p.statics == ref_problem.statics, v
         for k, prof in profiles.items():
             ref = po.solve(ref_problem, prof, seed=0)
@@ -130,7 +130,7 @@ def test_push_params_compile_nothing_and_match_written_problems(compiles, name):
 def test_lp_push_along_a_new_direction_equals_the_reference_program():
     """The LP (direction an input of its compiled Function) against cvxpy's program built for the
     spec of that direction, at the initial posture and a moved one."""
-    base = po.Problem.from_dict(problem_dict("push-box", PUSH_PARAMS), base_dir=PROBLEMS)
+    base = po.problem_from_dict(problem_dict("push-box", PUSH_PARAMS), base_dir=PROBLEMS)
     for v in ({"push_dir_z": 0.3}, {"push_dir_x": 0.8, "push_dir_z": -0.2, "weight": 400.0}):
         p = base.with_params(**v)
         d = np.array([v.get("push_dir_x", 1.0), 0.0, v["push_dir_z"]])
@@ -149,7 +149,7 @@ def test_resolver_and_sweep_over_a_push_param(compiles, tmp_path):
     """A Resolver over the push direction re-uses its NLP and answers as cold solves; a sweep
     worker's points re-use theirs (solve_point, in this process), and a sweep on the local
     cluster gives the answers of separate solves."""
-    from posture_opt.solve.resolve import Resolver
+    from posture_opt.solving.resolve import Resolver
     from posture_opt.study.sweep_run import parse_param, run_sweep, solve_point
 
     data = problem_dict("push-box", PUSH_PARAMS)
@@ -189,26 +189,26 @@ def test_resolver_and_sweep_over_a_push_param(compiles, tmp_path):
     ({"weight": -5.0}, "statics.weight_N"),
 ], ids=["zero-direction", "infinite-component", "negative-weight"])
 def test_bad_push_values_are_input_errors(values, fragment):
-    base = po.Problem.from_dict(problem_dict("push-box", PUSH_PARAMS), base_dir=PROBLEMS)
+    base = po.problem_from_dict(problem_dict("push-box", PUSH_PARAMS), base_dir=PROBLEMS)
     with pytest.raises(po.InputError) as err:
         base.with_params(**values)
     assert fragment in str(err.value)
     bad = problem_dict("push-box", PUSH_PARAMS | {"push_dir_x": 0.0})
     with pytest.raises(po.InputError, match="push_dir_x = 0"):
-        po.Problem.from_dict(bad | {"statics": bad["statics"] | {"push": {"direction": ["$push_dir_x", 0, 0]}}},
+        po.problem_from_dict(bad | {"statics": bad["statics"] | {"push": {"direction": ["$push_dir_x", 0, 0]}}},
                              base_dir=PROBLEMS)
 
 
 def test_push_tradeoff_programs_are_shared_and_answer_as_written():
-    """pareto-push-margin (the push trade-off, push_tradeoff.py) with the direction as a parameter:
+    """pareto-push-margin (the push trade-off, statics/tradeoff.py) with the direction as a parameter:
     a new direction re-uses the K_j programs and gives the written problem's objectives."""
     from posture_opt.statics import tradeoff as push_tradeoff
 
     data = problem_dict("pareto-push-margin", {"push_dir_x": 1.0, "push_dir_z": 0.0})
-    base = po.Problem.from_dict(data, base_dir=PROBLEMS)
+    base = po.problem_from_dict(data, base_dir=PROBLEMS)
     v = {"push_dir_z": 0.2}
     moved = base.with_params(**v)
-    ref = po.Problem.from_dict(written(data, v), base_dir=PROBLEMS)
+    ref = po.problem_from_dict(written(data, v), base_dir=PROBLEMS)
     assert push_tradeoff.tradeoff(moved).programs is push_tradeoff.tradeoff(base).programs
     D = np.stack([base.initial_design, base.initial_design + np.array([0.03, -0.05, 0.1])])
     got, want, before = (p.evaluate_batch(D)["objectives"] for p in (moved, ref, base))

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from posture_opt.backends.registry import load_profile
-from posture_opt.problem.types import load_problem
-from posture_opt.solve.runner import run_profile
+from posture_opt.problem.build import load_problem
+from posture_opt.solving.runner import run_profile
 
 from conftest import SOLVERS
 

@@ -21,7 +21,7 @@ from posture_opt.backends import ga as ga_backend
 from posture_opt.commands import compare as compare_cmd
 from posture_opt.commands import reproduce as reproduce_cmd
 from posture_opt.errors import InputError
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 from posture_opt.report import case_figures as figs
 from posture_opt.report.atomic import MARKER
 from posture_opt.report.case import SECTION_TITLES
@@ -443,7 +443,7 @@ def test_interrupt_while_solving_keeps_earlier_report(earlier, monkeypatch):
 
 @pytest.fixture
 def no_solving(monkeypatch):
-    import posture_opt.solve.runner as solve_mod
+    import posture_opt.solving.runner as solve_mod
 
     calls = []
     monkeypatch.setattr(solve_mod, "run_profile", lambda *a, **k: calls.append(a) or pytest.fail("solved"))

@@ -150,7 +150,7 @@ def test_one_formatter(x, d, expect):
 
 
 def test_rounding_and_bounds():
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
 
     p = load_problem(ROOT / "problems" / "paper-case1.yaml")
     px, pz, ry = p.design

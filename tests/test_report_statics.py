@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from posture_opt.commands import compare as compare_cmd
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 from posture_opt.report import case_figures as figs
 from posture_opt.report.markdown import parse_tables
 

@@ -1,4 +1,4 @@
-"""The warm-started re-solve (posture_opt/resolve.py) against cold multi-start solves."""
+"""The warm-started re-solve (posture_opt/solving/resolve.py) against cold multi-start solves."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import posture_opt as po
-from posture_opt.solve.resolve import Resolver
+from posture_opt.solving.resolve import Resolver
 
 from conftest import PROBLEMS
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from posture_opt.plotting.side_view import draw_posture, figure_posture, side_points
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

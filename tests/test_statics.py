@@ -10,7 +10,7 @@ import pytest
 
 from posture_opt.commands import statics as statics_cmd
 from posture_opt.errors import InputError
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 from posture_opt.statics import (Statics, check_wrenches, fixed_force_imbalance, largest_push, posture_at_design,
                                  push_bisection, resolve_weight, statics_spec, torques_of)
 from posture_opt.statics.settings import resolve_statics

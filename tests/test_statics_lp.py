@@ -8,7 +8,7 @@ rows; a batch against one posture at a time."""
 import numpy as np
 import pytest
 
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 from posture_opt.statics import Statics, check_wrenches, net_wrench, push_of, statics_spec, torques_of
 from posture_opt.statics.contacts import PostureBatch
 from posture_opt.statics.rows import local_slices
@@ -161,7 +161,7 @@ def test_fast_path_needs_no_cvxpy():
     import sys
     from pathlib import Path
 
-    code = ("import sys; from posture_opt.problem.types import load_problem; "
+    code = ("import sys; from posture_opt.problem.build import load_problem; "
             f"p = load_problem({str(PROBLEMS / 'push-max.yaml')!r}); v = p.evaluate(p.initial_design)['objective']; "
             "print(float(v[0]), 'cvxpy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,

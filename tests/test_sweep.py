@@ -74,7 +74,7 @@ def test_from_dict_has_the_files_messages(problem_copy):
 
     path = problem_copy / "paper-case1.yaml"
     data = yaml.safe_load(path.read_text())
-    good = po.Problem.from_dict(data, base_dir=problem_copy)
+    good = po.problem_from_dict(data, base_dir=problem_copy)
     assert good.evaluate(good.initial_design)["objective"][0] == po.load_problem(path).evaluate(
         good.initial_design)["objective"][0]
     data["body_pose"]["design"]["Px"]["lower"] = 0.5  # above its upper bound
@@ -82,7 +82,7 @@ def test_from_dict_has_the_files_messages(problem_copy):
     with pytest.raises(InputError) as from_file:
         po.load_problem(path)
     with pytest.raises(InputError) as from_dict:
-        po.Problem.from_dict(data, base_dir=problem_copy)
+        po.problem_from_dict(data, base_dir=problem_copy)
     a, b = from_file.value, from_dict.value
     assert (a.key, a.expected, a.found) == (b.key, b.expected, b.found) and "<problem dict>" in b.file
 

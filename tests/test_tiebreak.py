@@ -1,4 +1,4 @@
-"""Choosing within an optimal set (issue 11 item 4, posture_opt/tiebreak.py).
+"""Choosing within an optimal set (issue 11 item 4, posture_opt/solving/tiebreak.py).
 
 problems/push-max-least-motion.yaml is push-max (its optimum a set: every posture near the front
 bound holds the same push, whatever Pz and Ry) with ``tie_break: {kind: least_motion,
@@ -21,13 +21,13 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from posture_opt.solve import tiebreak
+from posture_opt.solving import tiebreak
 from posture_opt.backends.base import Profile
 from posture_opt.backends.registry import load_profile
 from posture_opt.cli import main
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 from posture_opt.report.answer import set_words
-from posture_opt.solve.runner import run_profile
+from posture_opt.solving.runner import run_profile
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEM = ROOT / "problems/push-max-least-motion.yaml"

@@ -14,7 +14,7 @@ import pytest
 
 from posture_opt.commands import trajectory as cmd
 from posture_opt.errors import InputError
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 from posture_opt.trajectory import PROFILES, make_profile, plan_trajectory, time_grid
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -17,7 +17,7 @@ import pytest
 from posture_opt.commands import reproduce
 from posture_opt.commands import trajectory as cmd
 from posture_opt.errors import InputError
-from posture_opt.problem.types import load_problem
+from posture_opt.problem.build import load_problem
 from posture_opt.trajectory import PROFILES, make_profile, plan_trajectory
 from posture_opt.trajectory.profiles import time_of_progress
 from posture_opt.trajectory.via import ViaPath, spline_coefficients

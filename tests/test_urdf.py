@@ -20,7 +20,8 @@ import pytest
 
 from posture_opt.cli import main
 from posture_opt.model import spatial
-from posture_opt.model.robot import forward_kinematics, jacobian_ad, load_robot
+from posture_opt.model.kinematics import forward_kinematics, jacobian_ad
+from posture_opt.model.loading import load_robot
 
 from conftest import PROBLEMS
 
@@ -251,7 +252,7 @@ def test_table2_from_the_urdf_robot(capsys, problem_copy):
 
 @pytest.mark.parametrize("name", ["paper-case1", "paper-case2", "paper-case3"])
 def test_paper_cases_with_the_urdf_robot(problem_copy, name):
-    from posture_opt.problem.types import load_problem
+    from posture_opt.problem.build import load_problem
 
     yaml_p = load_problem(problem_copy / f"{name}.yaml")
     urdf_p = load_problem(urdf_copy(problem_copy, name))

@@ -45,7 +45,7 @@ class Result:
     tau_Nm: np.ndarray | None
     metrics: np.ndarray | None
     objective_value: float | None
-    max_violation: float  # the largest constraint-group violation (constraints.py), normalized
+    max_violation: float  # the largest constraint-group violation (problem/constraints.py), normalized
     closure_residual: float
     wall_time_s: float
     evaluations: int
@@ -121,7 +121,7 @@ def violation_at(problem, design, q=None) -> dict:
 
     Returns q, tau, metrics, objective, the constraint groups' Violations (one point), their
     worst (``max_violation``), the closure residual (max abs row, m or rad) and ``feasible``,
-    the one verdict (constraints.py). Where the contacts are open (``contacts_closed`` false)
+    the one verdict (problem/constraints.py). Where the contacts are open (``contacts_closed`` false)
     tau, metrics and objective are None: torques there are not a posture's.
     """
     design = np.asarray(design, float)

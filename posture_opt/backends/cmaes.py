@@ -47,7 +47,7 @@ from typing import Literal
 import numpy as np
 from pydantic import ConfigDict, Field
 
-from ..config.validate import Strict
+from ..config.validation import Strict
 from .base import importable, search_result, sense_sign
 from .ga_ops import deb_key
 from .seeds import seed_state

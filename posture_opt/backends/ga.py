@@ -4,7 +4,7 @@ Maths. Design x in the box [l, u] (SI), objective F(x) with sense s (+1 maximize
 g = s F always maximized. From one batch evaluation of the population (``evaluate_batch``):
 
     V_ik(x)  >= 0   the constraint layer's summed excess of its kinematic groups (closure [m,
-                    rad], reach margin, joint limits [rad], box; posture_opt/constraints.py)
+                    rad], reach margin, joint limits [rad], box; posture_opt/problem/constraints.py)
     V_tau(x) >= 0   the summed excess of its load groups (sum_i max(0, |tau_i| / tau_max_i - 1),
                     or the statics violation under forces: equilibrium)
 
@@ -72,7 +72,7 @@ import numpy as np
 from deap import base, tools
 from pydantic import ConfigDict, Field, model_validator
 
-from ..config.validate import Strict
+from ..config.validation import Strict
 from . import ga_ops as ops
 from .base import importable, search_result, sense_sign
 from .seeds import seed_state

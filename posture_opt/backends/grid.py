@@ -7,7 +7,7 @@ lower <= d <= upper (n_design <= 3 unless ``max_design_variables`` allows more):
    included, spacing h_i = (upper_i - lower_i) / (n_i - 1)), evaluated through
    ``problem.evaluate_batch`` in chunks of ``chunk_size`` designs (one mapped CasADi call
    each). A cell is feasible when the problem's constraint layer says so (every group within
-   the problem's tolerance: posture_opt/constraints.py); its violation is the layer's worst.
+   the problem's tolerance: posture_opt/problem/constraints.py); its violation is the layer's worst.
 2. Polish (adaptive pattern search on local grids, derivative-free): the ``top_k`` best
    feasible cells, taken greedily best-first with at least ``separation`` cells between them
    (Chebyshev distance, so that a set of optima, not one neighbourhood, is polished), start one
@@ -54,7 +54,7 @@ import time
 import numpy as np
 from pydantic import Field, field_validator
 
-from ..config.validate import Strict
+from ..config.validation import Strict
 from .base import Profile, make_result, sense_sign
 from .registry import profile_error
 from ..problem.views import design_dict, named_values
@@ -172,7 +172,7 @@ class _Memo:
     branch's step falls below the rounding of its center, and every bisected line's feasible
     end was evaluated before. Each request evaluates only the designs not seen yet, all of them
     in one evaluate_batch call (chunked at ``chunk``); the rest are looked up. A point's values
-    do not depend on the batch it is evaluated in (problem.py), so the polish is the same, bit
+    do not depend on the batch it is evaluated in (problem/types.py), so the polish is the same, bit
     for bit, as evaluating every request in full.
     """
 

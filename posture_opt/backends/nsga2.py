@@ -3,7 +3,7 @@
 Maths. Design x in the box [l, u] (SI), real-coded as genes y in [0, 1]^n, x = l + y (u - l).
 The problem's k objectives F_1..F_k (``problem.objectives``, each with its sense s_j: +1
 maximize, -1 minimize) are all maximized as g_j = s_j F_j. With V(x) >= 0 the constraint layer's
-summed excess (posture_opt/constraints.py: penalty_parts, kinematic + load) and "feasible" its
+summed excess (posture_opt/problem/constraints.py: penalty_parts, kinematic + load) and "feasible" its
 verdict, Deb's constrained domination (Deb 2000; NSGA-II paper, section VI):
 
     a dominates b   if a is feasible and b is not,
@@ -24,7 +24,7 @@ evaluations = N (G + 1). DEAP's operators draw from the global ``random``, seede
 seed_state(seed) for the run and given back afterwards (ga.py), so a seed reproduces the run
 bit for bit.
 
-The push trade-off (posture_opt/push_tradeoff.py: forces: equilibrium, the primary
+The push trade-off (posture_opt/statics/tradeoff.py: forces: equilibrium, the primary
 max_push_force, torque kinds after it). The genome carries one more gene, the push share s in
 [0, 1]: the individual is the posture x holding the push P = s F*(x), F*(x) its largest push, and
 its objectives are (P, K_2(x, P), ...) (each K_j optimized over the wrenches that balance P), so
@@ -48,7 +48,7 @@ from deap import base, tools
 from pydantic import ConfigDict, Field, model_validator
 
 from ..statics import tradeoff as push_tradeoff
-from ..config.validate import Strict
+from ..config.validation import Strict
 from ..problem.views import design_dict
 from .base import make_result
 from .ga import _seeded_global_random
@@ -155,7 +155,7 @@ def front_tolerance(G: np.ndarray, share: float = 1e-6) -> np.ndarray:
 
 def front_entries(problem, designs: np.ndarray, objectives: np.ndarray, push_N=None) -> list[dict]:
     """The front's points as Result.extra["front"] entries, sorted best first in the primary; a push
-    trade-off's entries (push_tradeoff.py) also carry the push level ``push_N`` [N] they hold."""
+    trade-off's entries (statics/tradeoff.py) also carry the push level ``push_N`` [N] they hold."""
     order = np.argsort(-signs(problem)[0] * objectives[:, 0], kind="stable")
     out = [{"design": design_dict(problem, designs[i]), "objectives": [float(v) for v in objectives[i]]}
            for i in order]

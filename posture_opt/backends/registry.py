@@ -10,12 +10,15 @@ time, by :func:`profile_error`, with the same file, key and line.
 from __future__ import annotations
 
 import importlib
+from pathlib import Path
 
 from ..config.solver_file import SolverFile
-from ..config.validate import validate
+from ..config.validation import validate
 from ..config.yamlio import format_key, load_yaml
 from ..errors import InputError
 from .base import Profile, check_backend
+
+SOLVERS_DIR = Path(__file__).resolve().parents[2] / "solvers"  # the shipped profiles (a checkout or -e install)
 
 BACKENDS = {"ga": "posture_opt.backends.ga", "ipopt": "posture_opt.backends.ipopt.backend",
             "grid": "posture_opt.backends.grid", "cmaes": "posture_opt.backends.cmaes",
@@ -29,7 +32,33 @@ def get_backend(name: str):
     return module
 
 
-def load_profile(path) -> Profile:
+def shipped_profiles() -> list[str]:
+    """Names of the shipped solver profiles (solvers/*.yaml)."""
+    return sorted(p.stem for p in SOLVERS_DIR.glob("*.yaml")) if SOLVERS_DIR.is_dir() else []
+
+
+def load_profile(path_or_name) -> Profile:
+    """A solver profile from a YAML path, or a shipped one by name ("ipopt", "ga-tuned",
+    "sga-paper", "grid", "grid-coarse", ...)."""
+    if isinstance(path_or_name, Profile):
+        return path_or_name
+    return _load_profile_file(profile_path(path_or_name))
+
+
+def profile_path(path_or_name) -> Path:
+    """The file of a profile given by path or by shipped name."""
+    text = str(path_or_name)
+    path = Path(text)
+    if not path.suffix and not path.exists():
+        named = SOLVERS_DIR / f"{text}.yaml"
+        if not named.is_file():
+            raise InputError("profile", "name", "a profile file or a shipped profile name "
+                             f"({', '.join(shipped_profiles())})", f"'{text}'")
+        path = named
+    return path
+
+
+def _load_profile_file(path) -> Profile:
     doc = load_yaml(path)
     spec = validate(SolverFile, doc)
     if spec.backend not in BACKENDS:

@@ -55,7 +55,7 @@ def figure_formats(args):
 def load_inputs(problem_path, solver_paths):
     """The problem and its profiles, every bad input an InputError."""
     from ..backends.registry import load_profile
-    from ..problem.types import load_problem
+    from ..problem.build import load_problem
 
     problem = load_problem(problem_path)
     if problem.objective is None:

@@ -20,7 +20,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..problem.types import load_problem  # casadi: imported here, not at --help
+    from ..problem.build import load_problem  # casadi: imported here, not at --help
     from ..problem.views import posture_summary
 
     problem = load_problem(args.problem)

@@ -33,7 +33,7 @@ def _write(path: Path, text: str) -> None:
 
 
 def run(args) -> int:
-    from ..model.robot import load_robot  # casadi: imported here, not at --help
+    from ..model.loading import load_robot  # casadi: imported here, not at --help
     from ..model.urdf import robot_to_urdf, wrapper_yaml
 
     robot = load_robot(args.robot, planar_ik=False)

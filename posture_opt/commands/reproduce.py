@@ -90,7 +90,7 @@ def run_case(case: str, problem, profiles, seed, folder: Path):
     """
     from ..report.case import write_case_report
     from ..report.tables import design_fmt
-    from ..report.trajectory import write_trajectory
+    from ..report.trajectory_section import write_trajectory
     from ..study.run import run_comparison
 
     c = run_comparison(problem, profiles, seed)

@@ -21,8 +21,8 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from ..backends.registry import load_profile  # casadi and the backends: imported here, not at --help
-    from ..problem.types import load_problem
-    from ..solve.runner import check_writable_dir, run_profile, write_result
+    from ..problem.build import load_problem
+    from ..solving.runner import check_writable_dir, run_profile, write_result
 
     problem = load_problem(args.problem)
     profile = load_profile(args.solver)

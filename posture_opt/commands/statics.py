@@ -96,7 +96,7 @@ def analyse(problem, design, weight_N, push_N, spec, objective="max_ratio") -> d
 
 
 def run(args) -> int:
-    from ..problem.types import load_problem
+    from ..problem.build import load_problem
     from ..statics import statics_spec
     from ..statics.settings import resolve_statics
     from ..problem.views import design_dict, unreachable_limbs

@@ -196,7 +196,7 @@ def check_out_dir(out) -> None:
 
 
 def run(args) -> int:
-    from ..problem.types import load_problem
+    from ..problem.build import load_problem
     from ..report.atomic import atomic_dir, prepare_stage
     from ..report.trajectory_files import write_outputs
     from ..trajectory.plan import plan_trajectory

@@ -31,12 +31,12 @@ def check_file(path: str) -> str:
     doc = load_yaml(path)
     kind = kind_of(doc)
     if kind == "robot":
-        from ..model.robot import load_robot
+        from ..model.loading import load_robot
 
         load_robot(path)  # any tree: where the planar IK does not fit, problems take the numerical one
     elif kind == "problem":
         from ..problem.warnings import problem_warnings
-        from ..problem.types import load_problem
+        from ..problem.build import load_problem
 
         for w in problem_warnings(load_problem(path)):  # loads, but probably not what was meant
             print(f"warning: {w}", file=sys.stderr)

@@ -20,7 +20,7 @@ from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from .quantities import (Angle_deg, Direction, Flag, Force_N, Friction, Gravity_mps2, Length_m, Moment_Nm, Number,
                          PushForce_N, Torque_Nm, Weight_N, check_pose_value, vec3)
-from .validate import Strict
+from .validation import Strict
 from .yamlio import regular_file_problem
 
 POSE_KEYS = ("Px", "Py", "Pz", "Rx", "Ry", "Rz")
@@ -89,7 +89,7 @@ class JointsSpec(Strict):
     joint at a value in every posture (the IK does not move it); ``design`` (joint name -> lower,
     upper, initial, unit: deg) makes a joint angle a design variable, after the body-pose ones
     (the IK takes it as given, as a locked one). Joints outside every contact chain are locked at
-    0 unless named here (loader.py / ik_choice.py)."""
+    0 unless named here (problem/build.py / problem/ik_choice.py)."""
 
     locked: dict[str, Angle_deg] = Field(default_factory=dict)
     design: dict[str, JointDesignSpec] = Field(default_factory=dict)
@@ -147,7 +147,7 @@ class ObjectiveSpec(Strict):
 
 class TieBreakSpec(Strict):
     """A secondary objective among the designs within ``tolerance`` (the objective's unit) of the
-    optimum (posture_opt/tiebreak.py)."""
+    optimum (posture_opt/solving/tiebreak.py)."""
 
     kind: Literal["upright", "least_motion"]
     tolerance: Number = Field(gt=0, le=1e6)
@@ -216,7 +216,7 @@ class ProblemFile(Strict):
         return v
     # feasibility tolerance: every constraint group's violation (normalized, in its own unit:
     # m and rad for closure, rad for joint limits, torque ratios, reach margin, the statics
-    # violation) at or below it is met (posture_opt/constraints.py)
+    # violation) at or below it is met (posture_opt/problem/constraints.py)
     tolerance: Number = Field(1e-8, gt=0, le=1e-3)
     tie_break: TieBreakSpec | None = None
     reference: ReferenceSpec | None = None

@@ -22,7 +22,7 @@ from pydantic import Field, field_validator, model_validator
 
 from ..errors import InputError
 from .quantities import Angle_deg, Integer, Length_m, Mass_kg, PositiveLength_m, TorqueLimit_Nm, Vec3, vec2, vec3
-from .validate import Strict, validate
+from .validation import Strict, validate
 from .yamlio import Document, load_yaml
 
 

@@ -12,7 +12,7 @@ from typing import Any
 
 from pydantic import Field
 
-from .validate import Strict
+from .validation import Strict
 
 
 class SolverFile(Strict):

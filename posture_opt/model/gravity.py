@@ -25,7 +25,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .robot import Frames, Robot
+from .kinematics import Frames
+from .robot import Robot
 
 STANDARD_GRAVITY_MPS2 = 9.81  # |g| of ``gravity: true`` (the and MODEL.md's value)
 DEFAULT_GRAVITY_MPS2 = (0.0, 0.0, -STANDARD_GRAVITY_MPS2)

@@ -12,7 +12,7 @@ from the seed x_c^0 (the joint angles of the problem's initial posture, ``seed_q
 steps unrolled into one SX expression (about 1,200 instructions a step and chain: 150,000 for the
 paper robot's four limbs), so that the IK is part of the ``evaluate`` Function and one mapped or compiled call
 (``evaluate_batch``, fastcall.compiled_batch) serves a population or a grid slab. The free angles
-are wrapped into (-pi, pi] at the end. Chains must not share a free joint (loader.py checks it), so
+are wrapped into (-pi, pi] at the end. Chains must not share a free joint (problem/build.py checks it), so
 each chain is solved on its own.
 
 Outputs, shaped as the planar IK's (model/ik.py) so that the constraint layer reads either:
@@ -33,7 +33,8 @@ import casadi as ca
 import numpy as np
 
 from . import spatial
-from .robot import Robot, forward_kinematics
+from .robot import Robot
+from .kinematics import forward_kinematics
 
 # LM steps per chain. 12 close every reachable pose of bench_ik.py's boxes to the tolerance, but near a
 # straight limb (a singular chain) convergence is linear: 16 left paper-case1's grid answer an arm

@@ -1,4 +1,4 @@
-"""The robot as a kinematic tree, and its forward kinematics and Jacobians in CasADi.
+"""The robot as a kinematic tree (numbers only): joints, links, contact frames (kinematics.py: its FK).
 
 ``Robot`` is the fixed model (numbers only); ``forward_kinematics(robot, pose, q)`` builds the
 symbolic frames for any pose (6,) and joint vector q (n,) in rad, joint-number order.
@@ -20,13 +20,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 
-from ..config.robot_file import is_urdf_wrapper, load_robot_file
-from ..config.yamlio import load_yaml
-from ..errors import InputError
-from . import spatial
 
 
 @dataclass(frozen=True)
@@ -119,121 +114,3 @@ class Robot:
             if index in c.chain:
                 return c.limb
         return None
-
-
-def load_robot(path, planar_ik: bool = False) -> Robot:
-    """The robot of a robot file: the project's YAML tree, or a YAML wrapper around a URDF
-    (``urdf:`` and ``contacts:``, model/urdf.py). ``planar_ik``: refuse, with an InputError, a
-    URDF robot whose limbs have rotated joint origins, which the planar IK (model/ik.py) cannot
-    solve (off by default: problems on such robots take the numerical IK, ik_choice.py)."""
-    if Path(path).suffix.lower() == ".urdf":
-        raise InputError(str(path), "", "a robot YAML file; a URDF is named by a wrapper YAML that adds the contact "
-                         "frames a URDF lacks (urdf: FILE.urdf, contacts: [...]; README, 'Bring your own URDF')",
-                         "a .urdf file")
-    if is_urdf_wrapper(load_yaml(path)):
-        from .urdf import load_urdf_robot  # yourdfpy and lxml: only for URDF robots
-
-        return load_urdf_robot(path, planar_ik=planar_ik)
-    spec, _doc = load_robot_file(path)
-    by_name = {}
-    joints = []
-    for js in sorted(spec.joints, key=lambda j: j.number):
-        lim = None
-        if js.position_limits_deg is not None:
-            lim = (float(np.radians(js.position_limits_deg[0])), float(np.radians(js.position_limits_deg[1])))
-        j = Joint(js.number - 1, js.number, js.name, js.parent, np.array(js.offset_m, float),
-                  np.array(js.axis, float), float(js.torque_max_Nm), lim)
-        joints.append(j)
-        by_name[j.name] = j
-    zero_inertia = np.zeros((3, 3))
-    links = [Link(spec.base, spec.base, float(spec.base_mass_kg), np.array(spec.base_com_m or (0.0, 0.0, 0.0), float),
-                  zero_inertia)] if spec.base_mass_kg is not None else []
-    links += [Link(f"{js.name}_link", js.name, float(js.mass_kg), np.array(js.com_m or (0.0, 0.0, 0.0), float),
-                   zero_inertia) for js in sorted(spec.joints, key=lambda j: j.number) if js.mass_kg is not None]
-    contacts = []
-    for cs in spec.contacts:
-        chain, node = [], cs.parent
-        while node != spec.base:
-            chain.append(by_name[node].index)
-            node = by_name[node].parent
-        rpy = np.radians(np.array(cs.rpy_deg, float))
-        R = np.array(spatial.euler_xyz(*rpy)).astype(float)
-        sr = cs.support_rectangle
-        contacts.append(Contact(cs.name, cs.limb, cs.kind, cs.parent, np.array(cs.offset_m, float), R, rpy,
-                                tuple(reversed(chain)), sr.length_m if sr else None, sr.width_m if sr else None,
-                                cs.closure))
-    return Robot(spec.name, Path(path), spec.base, tuple(joints), tuple(contacts), tuple(links))
-
-
-@dataclass(frozen=True)
-class Frames:
-    """Symbolic world frames of one configuration."""
-
-    T_world_joint: tuple  # one 4x4 per joint, joint-number order
-    T_world_contact: dict  # contact name -> 4x4
-    axis_world: tuple  # one 3-vector per joint
-    T_world_link: dict = field(default_factory=dict)  # base or joint name -> 4x4 of the frame it moves (after q)
-
-
-def forward_kinematics(robot: Robot, pose, q) -> Frames:
-    """Frames for pose = [Px, Py, Pz, Rx, Ry, Rz] (m, rad) and joint angles q (rad)."""
-    T_world_body = spatial.pose_transform(pose)
-    T_world = {robot.base: T_world_body}
-    T_joint = [None] * robot.n_joints
-    axes = [None] * robot.n_joints
-    # joints are stored in number order, but a parent may have a larger number: resolve lazily
-    pending = list(robot.joints)
-    while pending:
-        rest = []
-        for j in pending:
-            if j.parent not in T_world:
-                rest.append(j)
-                continue
-            if j.rotates_origin:
-                T_parent_joint0 = spatial.homogeneous(ca.DM(j.R_parent_joint), ca.DM(j.offset_m))
-            else:  # the YAML robots' expressions, bit for bit
-                T_parent_joint0 = spatial.translation(j.offset_m)
-            T_at = ca.mtimes(T_world[j.parent], T_parent_joint0)
-            axes[j.index] = ca.mtimes(T_at[:3, :3], ca.DM(j.axis))
-            T_rot = spatial.homogeneous(spatial.rot_axis(j.axis, q[j.index]), ca.DM.zeros(3, 1))
-            T_joint[j.index] = T_at  # joint frame before its own rotation: origin and axis
-            T_world[j.name] = ca.mtimes(T_at, T_rot)
-        pending = rest
-    T_contact = {}
-    for c in robot.contacts:
-        T_link_contact = spatial.homogeneous(ca.DM(c.R_link_contact), ca.DM(c.offset_m))
-        T_contact[c.name] = ca.mtimes(T_world[c.parent], T_link_contact)
-    return Frames(tuple(T_joint), T_contact, tuple(axes), T_world)
-
-
-def jacobian_ad(robot: Robot, frames: Frames, contact: str, q) -> ca.SX:
-    """6 x n geometric Jacobian of a contact frame by algorithmic differentiation.
-
-    Rows: linear velocity of the contact point, then angular velocity, both in the world frame:
-    J_v = d p / d q, and column i of J_w = vee(dR/dq_i R^T).
-    """
-    T = frames.T_world_contact[contact]
-    p, R = T[:3, 3], T[:3, :3]
-    J_v = ca.jacobian(p, q)
-    dR = ca.jacobian(ca.vec(R), q)  # 9 x n, column-major vec
-    cols = []
-    for i in range(q.shape[0]):
-        dRi = ca.reshape(dR[:, i], 3, 3)
-        cols.append(spatial.vee(ca.mtimes(dRi, R.T)))
-    J_w = ca.horzcat(*cols)
-    return ca.vertcat(J_v, J_w)
-
-
-def jacobian_geometric(robot: Robot, frames: Frames, contact: str) -> ca.SX:
-    """6 x n Jacobian from the column formula [z_i x (p_e - p_i); z_i] over the contact's chain."""
-    c = robot.contact(contact)
-    p_e = frames.T_world_contact[contact][:3, 3]
-    cols = []
-    for j in robot.joints:
-        if j.index in c.chain:
-            z = frames.axis_world[j.index]
-            p_i = frames.T_world_joint[j.index][:3, 3]
-            cols.append(ca.vertcat(ca.cross(z, p_e - p_i), z))
-        else:
-            cols.append(ca.SX.zeros(6, 1))
-    return ca.horzcat(*cols)

@@ -4,7 +4,7 @@ contact targets, objective, statics settings, constraint groups, and the compile
 ``load_problem(path)`` and ``problem_from_dict(data, base_dir)`` give the same validation and
 messages (a dict has no line numbers: its messages name ``<problem dict>`` under base_dir).
 ``build_problem`` is also how ``PostureProblem.with_params`` makes its new problem: the same
-document with other parameter values, the compiled Functions shared (params.py).
+document with other parameter values, the compiled Functions shared (problem/params.py).
 """
 
 from __future__ import annotations
@@ -16,15 +16,17 @@ import numpy as np
 
 from . import constraints as cons
 from ..config.problem_file import POSE_KEYS, ProblemFile
-from ..config.validate import validate
+from ..config.validation import validate
 from ..config.yamlio import Document, load_yaml
 from ..errors import InputError
 from .ik_choice import choose_ik
 from ..model import spatial
 from ..model.objectives import OBJECTIVES
-from ..model.robot import load_robot
+from ..model.loading import load_robot
 from .params import extract
-from .types import ContactTarget, DesignVar, Objective, PostureProblem, StaticsSettings, _pose_expr, build_functions
+from .compile import build_functions, pose_expr
+from .compiled import Compiled
+from .types import ContactTarget, DesignVar, Objective, PostureProblem, StaticsSettings, TieBreak
 
 
 def load_problem(path) -> PostureProblem:
@@ -41,10 +43,10 @@ def problem_from_dict(data: dict, base_dir=None) -> PostureProblem:
     return build_problem(Document(base / "<problem dict>", copy.deepcopy(data)))
 
 
-def build_problem(raw: Document, values: dict | None = None, shared: dict | None = None) -> PostureProblem:
+def build_problem(raw: Document, values: dict | None = None, shared: Compiled | None = None) -> PostureProblem:
     """The problem of a parsed document (``$name`` parameters unresolved), with parameter values
-    ``values`` (default: the file's); ``shared``: the compiled Functions and solver caches of an
-    earlier build of the same document (with_params), re-used instead of compiling again."""
+    ``values`` (default: the file's); ``shared``: the Compiled of an earlier build of the same
+    document (with_params), its Functions and solvers re-used instead of compiling again."""
     doc, params = extract(raw, values)
     first = shared  # with_params: the first build's compiled Functions (a new IK seed compiles its own)
     spec = validate(ProblemFile, doc)
@@ -53,8 +55,8 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
     if not robot_path.exists():
         raise doc.error(("robot",), "a path to an existing robot file (relative to the problem file)",
                         f"'{spec.robot}' -> {robot_path}, which does not exist")
-    same_robot = shared is not None and shared.get("robot_path") == robot_path  # with_params: the same robot
-    robot = shared["robot"] if same_robot else load_robot(robot_path, planar_ik=False)
+    same_robot = shared is not None and shared.robot_path == robot_path  # with_params: the same robot
+    robot = shared.robot if same_robot else load_robot(robot_path, planar_ik=False)
 
     design = []
     fixed = np.zeros(6)
@@ -107,28 +109,27 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
     gravity = _gravity(doc, spec, robot)
     statics = _statics_settings(doc, spec, objective, gravity is not None)
 
-    if shared is None or "ik" not in shared:
-        setup = choose_ik(doc, spec, robot, design, fixed, targets, lambda d: _pose_expr(design, fixed, d))
+    if shared is None or shared.ik is None:
+        setup = choose_ik(doc, spec, robot, design, fixed, targets, lambda d: pose_expr(design, fixed, d))
     else:  # with_params: the same IK
-        setup = shared["ik"]
+        setup = shared.ik
         if setup.method == "numerical":  # its seed (a constant of the compiled IK) at these values
-            setup = choose_ik(doc, spec, robot, design, fixed, targets, lambda d: _pose_expr(design, fixed, d))
+            setup = choose_ik(doc, spec, robot, design, fixed, targets, lambda d: pose_expr(design, fixed, d))
             shared = _shared_for_seed(shared, setup)
     groups = cons.declare((robot, tuple(design), tuple(targets), tuple(spec.constraints), spec.forces),
                           ik_method=setup.method)
     if shared is None:
         slots = {ref: k for k, p in enumerate(params) for ref in p.refs}
-        shared = {"functions": build_functions(robot, setup, tuple(design), fixed, tuple(targets), objective, groups,
-                                               slots, len(params), objectives or (objective,) if objective else (),
-                                               gravity),
-                  "robot_path": robot_path, "robot": robot, "ik": setup}
+        functions = build_functions(robot, setup, tuple(design), fixed, tuple(targets), objective, groups, slots,
+                                    len(params), objectives or (objective,) if objective else (), gravity)
+        shared = Compiled(functions, robot, robot_path, setup, raw, build_problem)
         if first is not None:  # with_params at a new seed: kept for the family's later copies
-            first.setdefault("seed_family", {})[setup.seed_q.tobytes()] = shared
-            shared["seed_family"] = first["seed_family"]
+            first.seed_family[setup.seed_q.tobytes()] = shared
+            shared.seed_family = first.seed_family
     values_p = np.array([p.value for p in params], float)
     prob = PostureProblem(spec.name, Path(path), spec.description, robot, tuple(design), fixed, tuple(targets),
-                          objective, tuple(spec.constraints), spec.reference, shared["functions"], spec.forces,
-                          statics, groups, float(spec.tolerance), params, values_p, raw, shared,
+                          objective, tuple(spec.constraints), spec.reference, shared, spec.forces,
+                          statics, groups, float(spec.tolerance), params, values_p,
                           objectives=objectives or ((objective,) if objective is not None else ()),
                           gravity_mps2=gravity, tie_break=_tie_break(doc, spec, objectives), ik=setup)
     if prob.statics_objective:
@@ -136,15 +137,14 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
     return prob
 
 
-def _shared_for_seed(shared: dict, setup) -> dict | None:
+def _shared_for_seed(shared: Compiled, setup) -> Compiled | None:
     """with_params of a numerical-IK problem: the compiled Functions of the first build where the
     seed (the joint angles at the initial pose, which start every LM) is the same at the new
     values, else those of an earlier build with this seed, else None (compile them): a problem
     file written with the new values gives the same IK, so the same verdicts."""
-    if np.array_equal(shared["ik"].seed_q, setup.seed_q):
+    if np.array_equal(shared.ik.seed_q, setup.seed_q):
         return shared
-    family = shared.setdefault("seed_family", {})
-    return family.get(setup.seed_q.tobytes())
+    return shared.seed_family.get(setup.seed_q.tobytes())
 
 
 def _joint_design(doc, spec, robot) -> list[DesignVar]:
@@ -169,11 +169,9 @@ def _joint_design(doc, spec, robot) -> list[DesignVar]:
 
 
 def _tie_break(doc, spec, objectives):
-    """The tie_break block (posture_opt/tiebreak.py): a single objective's secondary, or None."""
+    """The tie_break block (posture_opt/solving/tiebreak.py): a single objective's secondary, or None."""
     if spec.tie_break is None:
         return None
-    from ..solve.tiebreak import TieBreak
-
     if objectives:
         raise doc.error(("tie_break",), "a tie-break of a single objective (no objectives: list; a Pareto problem "
                         "has its front, not one optimum)", f"objectives: {', '.join(o.name for o in objectives)}")

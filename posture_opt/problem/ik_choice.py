@@ -7,7 +7,7 @@ For each contact c with chain joints C_c (base to contact), a joint is
              that no row determines would leave IPOPT's problem singular)
     designed named under ``joints.design``: a design variable, which the IK takes as given (a
              fixed number of each chain's LM, as a locked joint) and IPOPT holds equal to its
-             design variable (backends/nlp.py)
+             design variable (backends/ipopt/nlp.py)
     free     every other joint of a chain: the IK solves it
 
 The IK is square: for every contact, the free joints F_c of its chain number exactly the closure
@@ -37,7 +37,8 @@ import numpy as np
 from ..errors import InputError
 from ..model import ik as ik_mod
 from ..model import ik_numeric
-from ..model.robot import Robot, forward_kinematics
+from ..model.robot import Robot
+from ..model.kinematics import forward_kinematics
 
 ROW_NAMES = ("x", "y", "z", "rot_x", "rot_y", "rot_z")
 

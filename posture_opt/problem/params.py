@@ -15,7 +15,7 @@ Contact positions, forces and moments enter the compiled CasADi Functions (and I
 their parameter vector ``p`` (in declaration order); the weight, the push size and its direction
 (normalized where the file is read) are inputs of the compiled statics Functions
 (statics/lp.py, balanced.py) and entries of the statics NLPs' ``p`` after the problem's own
-(backends/ipopt_push.py); bounds are given to the solvers at call time. So a new value of any
+(backends/ipopt/equilibrium_nlp.py); bounds are given to the solvers at call time. So a new value of any
 parameter re-uses every compiled Function and solver.
 
 ``extract(doc)`` substitutes the defaults (so the file validates as numbers) and returns the

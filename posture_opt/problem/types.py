@@ -8,7 +8,7 @@ problem's design variables d move and the rest are fixed; joint angles q (n,).
     tau = sum_c J_c^T w_c    joint torques under the contact wrenches w_c = (f_c, m_c) (eq. 5)
     r_c = [p_c - p_c*, rot_err(R_c*, R_c)]     kinematic-closure residual
     q = IK(p)                the analytic planar IK (eq. 2), with reach margins, or the numerical
-                             one (model/ik_numeric.py) where the planar one does not fit (ik_choice.py)
+                             one (model/ik_numeric.py) where the planar one does not fit (problem/ik_choice.py)
 
 A surface contact closes 6 rows r_c (position and orientation) and takes a wrench; a point
 contact closes its 3 position rows and takes a force (its moment rows of W are zero).
@@ -27,10 +27,10 @@ import casadi as ca
 import numpy as np
 
 from . import constraints as cons
-from ..model import ik as ik_mod
-from ..model import ik_numeric
-from ..model.objectives import EXACT, METRIC_NAMES, ObjectiveKind, metrics
-from ..model.robot import Robot, forward_kinematics, jacobian_ad
+from ..model.objectives import ObjectiveKind
+from ..model.robot import Robot
+from .compile import pose_expr
+from .compiled import Compiled, Workspace
 
 @dataclass(frozen=True)
 class DesignVar:
@@ -107,6 +107,21 @@ class Objective:
         return self.kind.unit
 
 
+# the tie_break kinds (solving/tiebreak.py: the secondary objective T of each)
+TIE_BREAK_KINDS = {"upright": "the most upright body (least tilt sqrt(Rx^2 + Ry^2) of the pose)",
+                   "least_motion": "the least joint motion from the initial posture (||q - q_initial||)"}
+
+
+@dataclass(frozen=True)
+class TieBreak:
+    kind: str  # a key of TIE_BREAK_KINDS
+    tolerance: float  # in the objective's unit
+
+    @property
+    def description(self) -> str:
+        return TIE_BREAK_KINDS[self.kind]
+
+
 @dataclass(frozen=True)
 class PostureProblem:
     name: str
@@ -119,19 +134,17 @@ class PostureProblem:
     objective: Objective | None
     constraints: tuple[str, ...]
     reference: object | None
-    functions: dict = field(repr=False, compare=False)
+    compiled: Compiled = field(repr=False, compare=False)  # the Functions and solvers of the family (compiled.py)
     forces: str = "fixed"  # "fixed" (the contacts' force_N, the paper's) | "equilibrium"
     statics: StaticsSettings | None = None
     constraint_groups: tuple = ()  # constraints.ConstraintGroup, the order of every violation vector
-    tolerance: float = 1e-8  # the problem file's feasibility tolerance (constraints.py)
+    tolerance: float = 1e-8  # the problem file's feasibility tolerance (problem/constraints.py)
     params: tuple = ()  # params.Param: the problem's parameters, with their values (file units)
     param_values: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False, compare=False)
-    _source: object = field(default=None, repr=False, compare=False)  # the parsed document (with_params)
-    _shared: dict = field(default_factory=dict, repr=False, compare=False)  # compiled, shared by with_params
-    _cache: dict = field(default_factory=dict, repr=False, compare=False)  # per-values: statics, bound Functions
+    workspace: Workspace = field(default_factory=Workspace, repr=False, compare=False)  # per values (compiled.py)
     objectives: tuple = ()  # Objective of every objective (a Pareto problem: 2 or 3; else the one objective)
     gravity_mps2: tuple | None = None  # (3,) world gravity [m/s^2] in the torques, or None (model/gravity.py)
-    tie_break: object = None  # tiebreak.TieBreak: the secondary objective within the optimal set, or None
+    tie_break: TieBreak | None = None  # the secondary objective within the optimal set, or None
     ik: object = field(default=None, repr=False, compare=False)  # ik_choice.IKSetup: method, locked joints, seed
 
     @property
@@ -139,16 +152,10 @@ class PostureProblem:
         """"planar" (the analytic IK of model/ik.py) or "numerical" (model/ik_numeric.py)."""
         return "planar" if self.ik is None else self.ik.method
 
-    def __getstate__(self):
-        # compiled solvers and per-value caches stay in their process (pickled to a worker, a
-        # problem compiles what it needs again); the Functions themselves serialize
-        state = dict(self.__dict__)
-        state["_shared"] = {k: v for k, v in self._shared.items() if k != "solvers"}
-        state["_cache"] = {}
-        return state
-
-    def __setstate__(self, state):
-        self.__dict__.update(state)
+    @property
+    def functions(self) -> dict:
+        """The compiled Functions by name (compile.build_functions), shared by the family."""
+        return self.compiled.functions
 
     @property
     def param_dict(self) -> dict:
@@ -158,14 +165,13 @@ class PostureProblem:
     def with_params(self, **values) -> "PostureProblem":
         """A new problem with other parameter values (file units), validated as the file is;
         the compiled Functions (and the solvers compiled from them) are shared, not rebuilt."""
-        from .build import build_problem
         from .params import check_values
 
-        if self._source is None:
-            raise TypeError("with_params needs a problem built by load_problem or Problem.from_dict")
+        if self.compiled.builder is None:
+            raise TypeError("with_params needs a problem built by load_problem or problem_from_dict")
         new = check_values(self.name, self.params, values)
         fast = self._with_contact_values(new)
-        return fast if fast is not None else build_problem(self._source, self.param_dict | new, self._shared)
+        return fast if fast is not None else self.compiled.rebuild(self.param_dict | new)
 
     def _with_contact_values(self, new: dict):
         """with_params without re-reading the document, where every changed parameter stands only
@@ -197,21 +203,7 @@ class PostureProblem:
             targets.append(t)
         params = tuple(replace(p, value=new[p.name]) if p.name in new else p for p in self.params)
         return replace(self, contacts=tuple(targets), params=params,
-                       param_values=np.array([p.value for p in params], float), _cache={})
-
-    @classmethod
-    def from_dict(cls, data: dict, base_dir=None) -> "PostureProblem":
-        """A problem from a dict shaped like a problem file (the same validation and messages)."""
-        from .build import problem_from_dict
-
-        return problem_from_dict(data, base_dir)
-
-    def shared_cache(self, key, build):
-        """A compiled object (an NLP solver, ...) shared by every with_params copy, built once."""
-        cache = self._shared.setdefault("solvers", {})
-        if key not in cache:
-            cache[key] = build()
-        return cache[key]
+                       param_values=np.array([p.value for p in params], float), workspace=Workspace())
 
     @property
     def weight_N(self) -> float | None:
@@ -241,16 +233,16 @@ class PostureProblem:
         copies (the weight, push and direction are their data, bound per problem)."""
         from ..statics.design import BalancedObjective, PushObjective
 
-        if "statics_objective" not in self._cache:
+        if self.workspace.statics_objective is None:
             balanced = self.objective is not None and not self.objective.kind.statics
             mu = tuple(c.friction_coefficient for c in self.contacts)
             s = self.statics
             key = ("balanced" if balanced else "push", None if s is None else (s.friction_cone, s.torsion), mu)
             if balanced:
                 key += (self.objective.name, "torque_limits" in self.constraints)
-            shared = self.shared_cache(key, lambda: (BalancedObjective if balanced else PushObjective)(self))
-            self._cache["statics_objective"] = shared.bound(self)
-        return self._cache["statics_objective"]
+            shared = self.compiled.solver(key, lambda: (BalancedObjective if balanced else PushObjective)(self))
+            self.workspace.statics_objective = shared.bound(self)
+        return self.workspace.statics_objective
 
     # ---- design <-> pose -------------------------------------------------------------------
     @property
@@ -275,7 +267,7 @@ class PostureProblem:
 
     def pose_expr(self, design_sym):
         """(6,) SX pose whose designed components are design_sym, the rest fixed numbers."""
-        return _pose_expr(self.design, self.fixed_pose, design_sym)
+        return pose_expr(self.design, self.fixed_pose, design_sym)
 
     @property
     def joint_design(self) -> tuple[int, ...]:
@@ -331,12 +323,12 @@ class PostureProblem:
         fn = self.functions[name]
         if "p" not in fn.name_in():
             return fn
-        key = ("bound", name)
-        if key not in self._cache:
+        bound = self.workspace.bound
+        if name not in bound:
             args = fn.sx_in()[:-1]
             out = fn.call(args + [ca.DM(self.param_values)])
-            self._cache[key] = ca.Function(name, args, out, fn.name_in()[:-1], fn.name_out())
-        return self._cache[key]
+            bound[name] = ca.Function(name, args, out, fn.name_in()[:-1], fn.name_out())
+        return bound[name]
 
     def fp(self, name: str) -> ca.Function:
         """The compiled Function ``name`` itself (its last input ``p``: the parameter vector, where it has one)."""
@@ -366,14 +358,14 @@ class PostureProblem:
 
     def evaluate_batch(self, designs) -> dict:
         """A batch (N, n_design): outputs stacked as (N, ...) arrays, bit for bit what one mapped
-        call of ``evaluate`` gives. By default through posture_opt/fastcall.py: the Function
+        call of ``evaluate`` gives. By default through posture_opt/numerics/fastcall.py: the Function
         compiled to C (cached on disk) and called through zero-copy buffers; POSTURE_OPT_JIT=0 (or
         no C compiler) keeps CasADi's interpreter, through the same buffers."""
-        caller = self._cache.get("batch")
+        caller = self.workspace.batch
         if caller is None:  # looked up once per problem: a batch loop (the grid's polish) calls this often
             from ..numerics.fastcall import compiled_batch
 
-            caller = self._cache["batch"] = compiled_batch(self.functions["evaluate"])
+            caller = self.workspace.batch = compiled_batch(self.functions["evaluate"])
         out = caller(design=np.atleast_2d(np.asarray(designs, float)), p=self.param_values)
         return self._fill_statics(out) if self.statics_objective else out
 
@@ -381,11 +373,11 @@ class PostureProblem:
         """evaluate_batch as it was before the compiled path (one ``evaluate.map(N)`` call, DM
         outputs converted by numpy): the baseline the benchmarks measure, and a cross-check."""
         D = np.atleast_2d(np.asarray(designs, float))
-        n, key = D.shape[0], ("mapped", D.shape[0])
-        if key not in self._cache:  # the thread map from 256 designs, as it was
+        n, mapped = D.shape[0], self.workspace.mapped
+        if n not in mapped:  # the thread map from 256 designs, as it was
             fn = self.functions["evaluate"]
-            self._cache[key] = fn.map(n, "thread", 2) if n >= 256 else fn.map(n)
-        out = {k: np.array(v).T for k, v in self._cache[key].call({"design": D.T, "p": self.param_values}).items()}
+            mapped[n] = fn.map(n, "thread", 2) if n >= 256 else fn.map(n)
+        out = {k: np.array(v).T for k, v in mapped[n].call({"design": D.T, "p": self.param_values}).items()}
         return self._fill_statics(out)
 
     def _fill_statics(self, out: dict) -> dict:
@@ -399,7 +391,7 @@ class PostureProblem:
         out = self._push_objective().fill(out, ok, q)
         from ..statics import tradeoff as push_tradeoff
 
-        if "objectives" in out and push_tradeoff.applies(self):  # the others at the largest push (push_tradeoff.py)
+        if "objectives" in out and push_tradeoff.applies(self):  # the others at the largest push (statics/tradeoff.py)
             obj = np.atleast_2d(out["objective"])[:, 0]
             q_at = np.atleast_2d(out["q"] if q is None else q)
             vals = np.full((obj.size, len(self.objectives)), np.nan)
@@ -422,158 +414,4 @@ class PostureProblem:
         return out
 
 
-def _pose_expr(design, fixed_pose, d):
-    pose = [ca.SX(float(v)) for v in fixed_pose]
-    for k, v in enumerate(design):
-        if v.joint is None:  # a designed joint angle enters the IK and q, not the pose
-            pose[v.index] = d[k]
-    return ca.vertcat(*pose)
-
-
-def load_problem(path) -> PostureProblem:
-    """Load, validate and build a problem file; every failure is an InputError (loader.py)."""
-    from .build import load_problem as load
-
-    return load(path)
-
-
-def build_functions(robot: Robot, ik_setup, design, fixed_pose, targets, objective, groups, slots=None,
-                    n_params: int = 0, objectives=(), gravity_mps2=None) -> dict:
-    """Compile every Function of the model once.
-
-    ``evaluate`` (design -> everything, q from the IK) and ``evaluate_q`` (design, q -> the same
-    without the IK) both output ``violation`` and ``excess`` (n_groups,): each constraint
-    group's worst and summed row excess (constraints.py), in the order of ``groups``, and
-    ``objectives`` (k,): every objective of ``objectives`` (NaN for a statics kind: filled in
-    later, as ``objective``). ``objectives_of_tau`` gives the torque kinds' values of given torques.
-
-    Parameters (params.py): ``slots`` maps a file key path (("contacts", c, "position_m", i),
-    ..., ("body_pose", "design", var, "lower")) to its index in the parameter vector p
-    (n_params,); those numbers enter as p's entries, so the Functions that depend on them (ik,
-    closure, torques, evaluate, evaluate_q) take ``p`` as their last input. Without parameters
-    the expressions are exactly the constant ones.
-
-    ``gravity_mps2`` (3,) or None: the links' weights join every torque (torque_map, and so
-    torques, evaluate, evaluate_q and the NLPs built on them): tau = sum_c J_c^T w_c +
-    tau_gravity (model/gravity.py), with ``com`` (pose, q) -> the whole-body COM and
-    ``gravity_torques`` (pose, q) -> tau_gravity; None: the expressions exactly as without.
-    """
-    slots = dict(slots or {})
-    n = robot.n_joints
-    pose = ca.SX.sym("pose", 6)
-    q = ca.SX.sym("q", n)
-    P = ca.SX.sym("p", n_params)
-    W = ca.SX.sym("W", 6, len(targets))
-    frames = forward_kinematics(robot, pose, q)
-    names = [t.name for t in targets]
-    jac = [jacobian_ad(robot, frames, c, q) for c in names]
-    tau_map = sum((ca.mtimes(J.T, W[:, k]) for k, J in enumerate(jac)), ca.SX.zeros(n, 1))
-    fns = {}
-    if gravity_mps2 is not None:
-        from ..model import gravity
-
-        tau_g = gravity.gravity_torques(robot, frames, q, gravity_mps2)
-        tau_map = tau_map + tau_g
-        fns["com"] = ca.Function("com", [pose, q], [gravity.com_world(robot, frames)], ["pose", "q"], ["com_world_m"])
-        fns["gravity_torques"] = ca.Function("gravity_torques", [pose, q], [tau_g], ["pose", "q"], ["tau_gravity_Nm"])
-
-    def target_vec(t, key, values):
-        """A contact target's 3-vector: numbers, or p's entries where the file references a parameter."""
-        keys = [("contacts", t.name, key, i) for i in range(3)]
-        if not any(k in slots for k in keys):
-            return values
-        return ca.vertcat(*[P[slots[k]] if k in slots else float(v) for k, v in zip(keys, values)])
-
-    position = {t.name: target_vec(t, "position_m", t.position_m) for t in targets}
-    W_fixed = ca.horzcat(*[ca.vertcat(target_vec(t, "force_N", t.force_N), target_vec(t, "moment_Nm", t.moment_Nm))
-                           for t in targets])
-    closure = []
-    for t in targets:
-        closure.append(ik_numeric.closure_residual(frames.T_world_contact[t.name], position[t.name], t.R_world,
-                                                   robot.contact(t.name).closure))
-    closure = ca.vertcat(*closure)
-
-    fns["fk"] = ca.Function("fk", [pose, q], [frames.T_world_contact[c] for c in names],
-                            ["pose", "q"], [f"T_world_{c}" for c in names])
-    fns["joint_frames"] = ca.Function("joint_frames", [pose, q], list(frames.T_world_joint),
-                                      ["pose", "q"], [f"T_world_{j.name}" for j in robot.joints])
-    fns["jacobians"] = ca.Function("jacobians", [pose, q], jac, ["pose", "q"], [f"J_{c}" for c in names])
-    fns["torque_map"] = ca.Function("torque_map", [pose, q, W], [tau_map], ["pose", "q", "W"], ["tau_Nm"])
-    tau_fixed = ca.substitute(tau_map, ca.vec(W), ca.vec(W_fixed))
-    fns["torques"] = ca.Function("torques", [pose, q, P], [tau_fixed], ["pose", "q", "p"], ["tau_Nm"])
-    fns["closure"] = ca.Function("closure", [pose, q, P], [closure], ["pose", "q", "p"], ["residual"])
-    tau_sym = ca.SX.sym("tau", n)
-    fns["metrics"] = ca.Function("metrics", [tau_sym], [metrics(tau_sym, ca.DM(robot.torque_max_Nm))], ["tau_Nm"],
-                                 ["metrics"])
-
-    # designed joint angles (ik_setup.designed, design order): an input of the IK, which takes them
-    # as given (fixed numbers of each chain's LM, as locked joints), and their entries of q
-    designed = tuple(getattr(ik_setup, "designed", ()))
-    q_design = ca.SX.sym("q_design", len(designed))
-    q_given = [ca.SX(float(v)) for v in ik_setup.q_fix]
-    for k, i in enumerate(designed):
-        q_given[i] = q_design[k]
-    q_given = ca.vertcat(*q_given) if n else ca.SX(0, 1)
-    if ik_setup.method == "planar":
-        target_map = {t.name: (position[t.name], float(t.rpy_rad[1])) for t in targets}
-        q_ik, margin, lateral, excess = ik_mod.planar_ik(robot, ik_setup.plans, pose, target_map)
-        # the planar IK gives 0 to every joint it does not solve: those hold their given values
-        # (locked, or designed), as numeric_ik's q_fix and IPOPT's bounds hold them
-        solved = {i for plan in ik_setup.plans for i in plan.pitch}
-        q_ik = ca.vertcat(*[q_ik[i] if i in solved else q_given[i] for i in range(n)])
-    else:
-        target_map = {t.name: (position[t.name], t.R_world) for t in targets}
-        q_ik, margin, lateral, excess = ik_numeric.numeric_ik(robot, ik_setup.chains, pose, target_map,
-                                                              q_given if designed else ik_setup.q_fix,
-                                                              ik_setup.seed_q)
-    fns["ik"] = ca.Function("ik", [pose, q_design, P], [q_ik, margin, lateral, excess],
-                            ["pose", "q_design", "p"], ["q", "reach_margin", "lateral_error_m", "limit_excess_rad"])
-
-    d = ca.SX.sym("design", len(design))
-    pose_d = _pose_expr(design, fixed_pose, d)
-    q_d, margin_d, lateral_d, excess_d = fns["ik"](pose_d, ca.vertcat(*[d[k] for k, v in enumerate(design)
-                                                                         if v.joint is not None]), P)
-    tau_max = ca.DM(robot.torque_max_Nm)
-    has_expr = objective is not None and objective.kind.expr is not None  # a statics kind: filled in later
-    bounds = {}
-    box = [(v, v.file_key + ("lower",), v.file_key + ("upper",)) for v in design]
-    if any(lo in slots or hi in slots for _, lo, hi in box):
-        scale = [np.radians(1.0) if v.unit == "deg" else 1.0 for v in design]
-        bounds["design_bounds"] = (
-            ca.vertcat(*[P[slots[lo]] * k if lo in slots else v.lower for (v, lo, _), k in zip(box, scale)]),
-            ca.vertcat(*[P[slots[hi]] * k if hi in slots else v.upper for (v, _, hi), k in zip(box, scale)]))
-
-    def values(tau):
-        return ca.vertcat(*[o.kind.expr(tau, tau_max, EXACT) if o.kind.expr is not None else ca.SX(np.nan)
-                            for o in objectives]) if objectives else ca.SX(0, 1)
-
-    fns["objectives_of_tau"] = ca.Function("objectives_of_tau", [tau_sym], [values(tau_sym)], ["tau_Nm"],
-                                           ["objectives"])
-
-    def measured(q_at):
-        """tau, objective and the groups' (violation, excess) at (pose(d), q_at)."""
-        tau = fns["torques"](pose_d, q_at, P)
-        obj = objective.kind.expr(tau, tau_max, EXACT) if has_expr else ca.SX(np.nan)
-        rows = cons.group_rows(groups, robot, design=d, closure=fns["closure"](pose_d, q_at, P),
-                               reach_margin=margin_d, q=q_at, tau_ratio=tau / tau_max)
-        return tau, obj, cons.measure(groups, rows, bounds)
-
-    tau_d, obj, (viol, total) = measured(q_d)
-    fns["evaluate"] = ca.Function(
-        "evaluate", [d, P], [pose_d, q_d, tau_d, metrics(tau_d, tau_max), obj, margin_d, lateral_d, excess_d, viol,
-                             total, values(tau_d)],
-        ["design", "p"], ["pose", "q", "tau_Nm", "metrics", "objective", "reach_margin", "lateral_error_m",
-                          "limit_excess_rad", "violation", "excess", "objectives"])
-
-    # the same quantities from an explicit joint vector (IPOPT's answer, trajectories): no IK
-    q_in = ca.SX.sym("q", n)
-    tau_q, obj_q, (viol_q, total_q) = measured(q_in)
-    fns["evaluate_q"] = ca.Function(
-        "evaluate_q", [d, q_in, P], [pose_d, tau_q, metrics(tau_q, tau_max), obj_q,
-                                     fns["closure"](pose_d, q_in, P), viol_q, total_q, values(tau_q)],
-        ["design", "q", "p"], ["pose", "tau_Nm", "metrics", "objective", "closure", "violation", "excess",
-                               "objectives"])
-    return fns
-
-
-__all__ = ["PostureProblem", "load_problem", "METRIC_NAMES"]
+__all__ = ["PostureProblem", "DesignVar", "ContactTarget", "StaticsSettings", "Objective", "TieBreak"]

@@ -40,7 +40,7 @@ def design_from_file_units(problem, values) -> np.ndarray:
 
 
 def unreachable_limbs(problem, ev: dict) -> list[dict]:
-    """Limbs the IK cannot reach, with the reason, from an ``evaluate`` output (constraints.py)."""
+    """Limbs the IK cannot reach, with the reason, from an ``evaluate`` output (problem/constraints.py)."""
     return [{"limb": problem.robot.contacts[k].limb, "contact": problem.robot.contacts[k].name,
              "reason": "; ".join(reasons)} for k, reasons in limb_reasons(problem, ev)]
 

@@ -1,3 +1,3 @@
-"""Solver-comparison reports: render a Comparison (report/comparison.py, built and solved by
+"""Solver-comparison reports: render a Comparison (study/comparison.py, built and solved by
 ``posture_opt.study.run``) as Markdown + self-contained HTML + JSON + figures, atomically (see
 atomic.py). Nothing here runs a solver."""

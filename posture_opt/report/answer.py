@@ -16,7 +16,7 @@ For the best answer F* of a Comparison (``Comparison.best``), one lead sentence 
     statics      whether the posture balances under full statics (friction cones, feet, moments):
                  under the fixed forces' push for a fixed-force problem, and the largest push it holds
 
-Only renders: every number comes from the Comparison and its statics (study.py computed them).
+Only renders: every number comes from the Comparison and its statics (study/run.py computed them).
 """
 
 from __future__ import annotations
@@ -100,7 +100,7 @@ def set_words(c, optimum_set: dict | None) -> str:
 
 
 def tie_break_words(c) -> str:
-    """A tie-break problem's optimal set (posture_opt/tiebreak.py): its extent over the sample and
+    """A tie-break problem's optimal set (posture_opt/solving/tiebreak.py): its extent over the sample and
     the solvers' answers, and what chose among it; '' without a tie-break."""
     p = c.problem
     infos = [(r, r.extra["tie_break"]) for r in c.results if r.found and "tie_break" in (r.extra or {})]

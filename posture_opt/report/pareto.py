@@ -1,6 +1,6 @@
 """The Pareto section of a comparison of a problem with ``objectives:`` (render only: no solving).
 
-Fronts are read off the Results' ``extra["front"]`` (backends/nsga2.py, ipopt_eps.py: points with
+Fronts are read off the Results' ``extra["front"]`` (backends/nsga2.py, backends/ipopt/eps.py: points with
 their k objective values, recomputed by the shared Functions); the single-objective optima off the
 epsilon-constraint Result's ``extra["anchors"]`` (IPOPT's multi-start on the primary, and on the
 problem file with the second kind as its one objective).
@@ -25,7 +25,8 @@ from .doc import Heading, Para, Table
 from .case_figures import save
 
 PARETO_BACKENDS = ("nsga2", "ipopt_eps")
-TRADEOFF_TEXT = ("What is traded (posture_opt/push_tradeoff.py): a point is a posture θ holding a push P between 0 and "
+TRADEOFF_TEXT = ("What is traded (posture_opt/statics/tradeoff.py): a point is a posture θ holding a push P "
+                 "between 0 and "
                  "its largest push F*(θ); objective 1 is P [N], objective 2 is {o2} of the contact wrenches that "
                  "optimize it among those balancing the weight and the push P (friction, CoP, torsion and the torque "
                  "limits; one LP at (θ, P)). NSGA-II carries the push share P / F*(θ) as one more gene; the "

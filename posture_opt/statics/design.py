@@ -10,7 +10,7 @@ For a problem with ``forces: equilibrium`` and the objective kind ``max_push_for
 (the ``max_push`` program of equilibrium.py, parametrized once, one re-solve per posture), and
 the joint torques reported are those of the maximizing wrenches, tau = sum_c J_c^T w_c.
 
-The point's ``statics`` constraint group (posture_opt/constraints.py) holds the statics
+The point's ``statics`` constraint group (posture_opt/problem/constraints.py) holds the statics
 violation ``v``, dimensionless, >= 0 (its columns of the outputs ``violation`` and ``excess``):
 
     v = 0                     P* >= 0: the posture holds some push >= 0

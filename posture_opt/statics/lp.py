@@ -25,7 +25,7 @@ rows, column-compressed as Clarabel's CSC); its nonzeros, b and c are ONE CasADi
 posture data (contact frames T_world_c (4x4 each), COG p_cog (3), contact Jacobians J_c (6 x n
 each), tau_max (n)) and of the statics settings (weight mg and push P [N], unit push direction d
 (3)), mapped over a batch of postures in one call (so a new weight, push or direction, a problem
-parameter or not, re-uses the Function: params.py)
+parameter or not, re-uses the Function: problem/params.py)
 (Function.map, evaluated on numpy arrays in place through Function.buffer: no conversions).
 Each posture is then one Clarabel solve on one persistent solver whose data are replaced in
 place (``update``: presolve off and explicit zeros kept so that the pattern stays; its

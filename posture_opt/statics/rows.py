@@ -15,7 +15,7 @@ m_c = 0), world wrench w_c = blockdiag(R_c, R_c) x_c with R_c, p_c from ``proble
 
 with mg and the unit push direction d numbers (the spec's d by default) or CasADi symbols: the
 compiled statics Functions (lp.py, balanced.py) and IPOPT's statics NLPs take both as inputs /
-entries of ``p``, so that a new weight or direction compiles nothing again (params.py);
+entries of ``p``, so that a new weight or direction compiles nothing again (problem/params.py);
 
 and the torques tau = problem.f('torque_map')(pose, q, W) with W = (6, n_c) the world wrenches,
 the one torque mapping (IPOPT), or the same sum from the contact Jacobians of a posture,

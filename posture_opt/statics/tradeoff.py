@@ -13,7 +13,7 @@ Each K_j optimizes its own wrenches at that push. The trade-off is the set of th
 (P, K_2(theta, P), ...) over postures theta and push levels 0 <= P <= F*(theta); its front is
 the non-dominated part: for min_remaining_torque, at each push the most torque margin any posture
 keeps while holding it. It is single-level: the eps-constraint NLP over (posture, q, wrenches,
-push) traces the same set (backends/ipopt_eps.py), and NSGA-II carries the push as a gene
+push) traces the same set (backends/ipopt/eps.py), and NSGA-II carries the push as a gene
 (backends/nsga2.py: P = s F*(theta), s in [0, 1]).
 
 A posture evaluated alone (``problem.evaluate*``) has objectives (F*(theta), K_j(theta,
@@ -87,13 +87,13 @@ class PushTradeoff:
 def tradeoff(problem) -> PushTradeoff:
     """The problem's PushTradeoff: its programs shared by its with_params copies, bound to its
     weight and push direction."""
-    if "push_tradeoff" not in problem._cache:
+    if problem.workspace.push_tradeoff is None:
         mu = tuple(c.friction_coefficient for c in problem.contacts)
         st = problem.statics
         key = ("push-tradeoff", st.friction_cone, st.torsion, mu, tuple(o.name for o in problem.objectives),
                "torque_limits" in problem.constraints)
-        problem._cache["push_tradeoff"] = problem.shared_cache(key, lambda: PushTradeoff(problem)).bound(problem)
-    return problem._cache["push_tradeoff"]
+        problem.workspace.push_tradeoff = problem.compiled.solver(key, lambda: PushTradeoff(problem)).bound(problem)
+    return problem.workspace.push_tradeoff
 
 
 def at_push(problem, designs, qs, push_N) -> np.ndarray:

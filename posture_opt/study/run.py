@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..solve import runner
+from ..solving import runner
 from ..backends.base import Profile
 from .comparison import Comparison, build_comparison, display_path
 from ..report.paper import source_of
@@ -78,7 +78,7 @@ class Companions:
 
 
 def load_companions(pm, forces_file: str = FORCES_FILE, case_files=CASE_FILES) -> Companions:
-    from ..problem.types import load_problem
+    from ..problem.build import load_problem
 
     folder = Path(pm.path).parent
     fp = None

@@ -9,7 +9,7 @@ the sibling file that carries them):
                                        wrenches within the cones and feet balance the weight under
                                        the paper's push P0 (torque limits aside), the binding
                                        families if not; the least max-ratio equilibrium at P0;
-                                       the largest push P* [N]   (posture_opt/statics/summary.py)
+                                       the largest push P* [N]   (posture_opt/statics/overview.py)
     fixed_max_ratio                    max_i |tau0_i| / tau_max_i                         [-]
     held                               the least max-ratio wrenches balancing the weight and the
                                        push P_eq = min(P0, P* (1 - HELD_MARGIN)): P0 where the

@@ -78,7 +78,7 @@ def grid_points(params: list[SweepParam]) -> list[dict]:
 
 @lru_cache(maxsize=8)
 def _loaded(problem_path: str, profile_path: str, _stamp: tuple):
-    from ..api import load_profile
+    from ..backends.registry import load_profile
     from ..problem.build import load_problem
 
     return load_problem(problem_path), load_profile(profile_path)
@@ -92,7 +92,7 @@ def solve_point(problem_path: str, profile_path: str, values: dict, seed: int) -
     try:
         stamp = (os.path.getmtime(problem_path), os.path.getmtime(profile_path))
         problem, profile = _loaded(problem_path, profile_path, stamp)
-        from ..solve.runner import run_profile
+        from ..solving.runner import run_profile
 
         r = run_profile(problem.with_params(**values), profile, seed)
         from ..problem.views import metrics_dict
@@ -170,7 +170,7 @@ def run_sweep(problem_path, profile_path, params: list[SweepParam], out, seed: i
         if p.name not in known:
             names = ", ".join(sorted(known)) or "none"
             raise InputError("command line", "--param", f"a parameter of {problem.name} ({names})", f"'{p.name}'")
-    from ..api import load_profile, profile_path as resolve
+    from ..backends.registry import load_profile, profile_path as resolve
 
     profile_path = resolve(profile_path)
     load_profile(profile_path)

@@ -13,14 +13,14 @@ smooth objective (sign = +1 to maximize, -1 to minimize):
 
 Closure instead of the analytic IK: the straight-arm singularity (reach margin 0) is an
 ordinary point here. The knee and elbow limits fix the IK branch. Every row and bound comes
-from the problem's constraint groups (nlp.py, shared with ipopt_push.py's NLP): closure rows
+from the problem's constraint groups (nlp.py, shared with backends/ipopt/equilibrium_nlp.py's NLP): closure rows
 (those no variable moves dropped after a check: ``infeasible`` without running IPOPT when one
 is off), torque ratios tau / tau_max in [-1, 1], joint limits and the design box as bounds.
 
 The NLP is built once per solve as ``{x, f, g}``, bounds given at call time, and the one
 compiled solver is reused for every start: the problem's initial design, then n_starts - 1
 seeded designs (``seed`` mod 2^32: seeds.py, any int; run_profile draws one when none is given),
-then the profile's ``starts`` (ipopt_starts.py). ``starts_from: sample`` takes the seeded ones
+then the profile's ``starts`` (backends/ipopt/starts.py). ``starts_from: sample`` takes the seeded ones
 from the best cells of one batched evaluation of a Latin-hypercube sample of the box, spread
 ``min_distance`` apart, and adds a start on each side of every near-zero |torque| at them (a
 ridge of the objective splits the box into basins); ``uniform`` draws them uniformly in the box.
@@ -28,7 +28,7 @@ ridge of the objective splits the box into basins); ``uniform`` draws them unifo
 the sample cost. Its
 ``optimal`` is a local optimum (``certifies`` is False): reports say so. The profile's
 ``ipopt`` options are tried by IPOPT itself
-first (ipopt_check.py, at load and again at solve): one it refuses is an InputError. Each
+first (backends/ipopt/check.py, at load and again at solve): one it refuses is an InputError. Each
 start's q is the analytic IK there when it exists, else the IK at the initial design; s starts
 at its exact value. IPOPT's return status maps to ours: Solve_Succeeded ->
 optimal, Solved_To_Acceptable_Level -> ``acceptable_status`` (feasible by default),
@@ -51,12 +51,12 @@ import casadi as ca
 import numpy as np
 from pydantic import Field, field_validator
 
-from ...config.validate import Strict
+from ...config.validation import Strict
 from ...errors import InputError
 from . import nlp as nlp_mod
 from ..base import Profile, make_result, sense_sign, violation_at
 from .check import refused_options
-from .equilibrium import build_push_nlp
+from .equilibrium_nlp import build_push_nlp
 from .starts import StartPlan, plan_starts
 from .nlp import PostureNLP, ipopt_options
 from ..registry import profile_error
@@ -72,7 +72,7 @@ STATUS_MAP = {"Solve_Succeeded": "optimal", "Infeasible_Problem_Detected": "infe
 
 class Options(Strict):
     n_starts: int = Field(5, ge=1)  # the initial design + (n_starts - 1) seeded ones
-    # where the seeded starts come from (ipopt_starts.py): the best cells of a batched sample,
+    # where the seeded starts come from (backends/ipopt/starts.py): the best cells of a batched sample,
     # spread over the box, with a start on each side of a near-zero |torque| ("sample"), or
     # uniform draws ("uniform", the rule before issue 11)
     starts_from: Literal["sample", "uniform"] = "uniform"
@@ -138,7 +138,7 @@ def build_nlp(problem, options: Options, profile_file: str = "profile"):
     message (str) when closure rows no variable moves are off. Compiled once per problem
     family and options (shared by with_params copies)."""
     key = ("torque-nlp", nlp_mod.options_key(options))
-    raw = problem.shared_cache(key, lambda: _compile_nlp(problem, options, profile_file))
+    raw = problem.compiled.solver(key, lambda: _compile_nlp(problem, options, profile_file))
     return nlp_mod.bind(raw, problem)
 
 
@@ -179,7 +179,7 @@ def start_designs(problem, options: Options, seed: int, profile: Profile | None 
 
 def start_plan(problem, options: Options, seed: int, profile: Profile | None = None) -> StartPlan:
     """The initial design, the n_starts - 1 seeded starts (``starts_from``: the best spread cells
-    of a batched sample and side pairs at near-zero torques, or uniform draws; ipopt_starts.py),
+    of a batched sample and side pairs at near-zero torques, or uniform draws; backends/ipopt/starts.py),
     then the profile's starts, each with its origin.
 
     Seeded by ``seed`` mod 2^32 (seeds.py), so any int seeds them. A profile start of the wrong
@@ -220,7 +220,7 @@ def solve(problem, profile: Profile, seed: int | None):
                            message=f"{what}: the IPOPT backend needs a torque expression (kind.expr) to differentiate",
                            wall_time_s=time.perf_counter() - t_start, evaluations=0, seed=seed)
     # a statics-evaluated objective (the largest push, or a balanced torque objective): the contact wrenches
-    # join the NLP (ipopt_push.py)
+    # join the NLP (backends/ipopt/equilibrium_nlp.py)
     nlp = build_push_nlp(problem, opts, pfile) if statics else build_nlp(problem, opts, pfile)
     if isinstance(nlp, str):
         return make_result(problem, profile, design=None, status="infeasible", raw_status="not run",
@@ -246,7 +246,7 @@ def solve(problem, profile: Profile, seed: int | None):
             evaluations += int(st.get("n_call_nlp_f", rec["iterations"]))
             xf = np.array(sol["x"]).ravel()
         except Exception as exc:  # noqa: BLE001 - one start's failure must not end the multi-start
-            from ...solve.runner import caused_by_interrupt
+            from ...errors import caused_by_interrupt
 
             if caused_by_interrupt(exc):  # Ctrl-C inside IPOPT: the whole solve stops
                 raise KeyboardInterrupt from exc

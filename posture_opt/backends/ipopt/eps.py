@@ -3,16 +3,16 @@
 Maths. For a problem with objectives F_1 (the primary, sense s_1) and F_2 (s_2 = +1: the
 second kind must be ``min_remaining_torque``, min_i (tau_max_i - |tau_i|) [Nm]), point j solves
 
-    maximize    s_1 F_1(d, q, s)                      the primary, as ipopt.py / ipopt_push.py state it
+    maximize    s_1 F_1(d, q, s)                      the primary, as backend.py / equilibrium_nlp.py state it
     subject to  F_2 >= eps_j                          i.e. |tau_i| <= tau_max_i - eps_j for every joint,
                 the rows of the compiled NLP          (closure, statics, ...) unchanged
 
 The second constraint is the torque-limit rows' bounds tightened from +-tau_max to
-+-(tau_max - eps_j): the compiled NLP of backends/ipopt.py (fixed forces) or ipopt_push.py (forces:
++-(tau_max - eps_j): the compiled NLP of backend.py (fixed forces) or equilibrium_nlp.py (forces:
 equilibrium), bound to the problem (nlp.bind), with lbg / ubg changed per point; nothing is
 compiled again. Other second kinds are refused with a ``failed`` Result naming the one supported.
 
-    eps_1 = F_2 at the primary's optimum A        (backends/ipopt.py's multi-start on the problem)
+    eps_1 = F_2 at the primary's optimum A        (backends/ipopt/backend.py's multi-start on the problem)
     eps_n = F_2* the second objective's optimum B (the same multi-start on the single-objective
                                                    problem: the problem file with ``objective:`` the
                                                    second kind and no ``objectives:``; under forces:
@@ -25,13 +25,13 @@ are spaced evenly again from that F_2 to eps_n (a flat top of the primary, where
 one point, then costs one solve, not several).
 
 Point 1 starts from A's (d, q, s); each next point from the previous answer: its primal x and
-IPOPT's multipliers, with IPOPT's warm-start options (resolve.py's WARM). A warm solve that ends
+IPOPT's multipliers, with IPOPT's warm-start options (nlp.py's WARM). A warm solve that ends
 neither converged nor feasible is repeated cold from the same x. Every point is recomputed by the
 shared Functions (``evaluate_q`` at its (d, q): the problem's own ``objectives``, feasibility by
 the constraint layer); the front is the recomputed feasible points (A and B among them) that no
 other one dominates, sorted best first in the primary.
 
-The push trade-off (forces: equilibrium, primary max_push_force: posture_opt/push_tradeoff.py).
+The push trade-off (forces: equilibrium, primary max_push_force: posture_opt/statics/tradeoff.py).
 The NLP's variables are (d, q, wrenches) and its push P is the wrenches' own, so point j solves
 max P s.t. the wrenches balance P with |tau_i| <= tau_max_i - eps_j: a point (P, >= eps_j) of the
 trade-off set {(P, K_2(theta, P)) : 0 <= P <= F*(theta)}. It is recomputed at its push level
@@ -57,9 +57,9 @@ from pydantic import Field
 from . import backend as ipopt
 from ...statics import tradeoff as push_tradeoff
 from ..base import Profile, make_result, violation_at
-from .equilibrium import build_push_nlp
+from .equilibrium_nlp import build_push_nlp
+from .nlp import WARM
 from ..nsga2 import front_entries, front_tolerance, non_dominated, signs
-from ...solve.resolve import WARM
 from ...problem.views import design_dict
 
 name = "ipopt_eps"
@@ -86,7 +86,7 @@ def single_objective_problem(problem, kind_name: str):
     from ...config.yamlio import Document, load_yaml
     from ...problem.build import build_problem
 
-    src = problem._source if problem._source is not None else load_yaml(problem.path)
+    src = problem.compiled.source if problem.compiled.source is not None else load_yaml(problem.path)
     data = copy.deepcopy(src.data)
     data.pop("objectives", None)
     data["objective"] = {"kind": kind_name}
@@ -113,7 +113,7 @@ def _largest_push(problem, d, q) -> float:
 
 def _objectives(problem, d, q, push) -> np.ndarray:
     """(k,) the objectives at (d, q): the problem's own, or (push None aside) the push trade-off's
-    (P, K_j(theta, P)) at the push level P (push_tradeoff.py)."""
+    (P, K_j(theta, P)) at the push level P (statics/tradeoff.py)."""
     if push is None:
         return np.asarray(problem.evaluate_q(d, q)["objectives"], float).ravel()
     return push_tradeoff.at_push(problem, d[None, :], q[None, :], [push])[0]

@@ -1,6 +1,6 @@
 """What every IPOPT NLP of a posture problem shares: its rows and bounds from the constraint layer.
 
-The problem's constraint groups (posture_opt/constraints.py) give the NLP over x = (d, q, s)
+The problem's constraint groups (posture_opt/problem/constraints.py) give the NLP over x = (d, q, s)
 (s: the backend's own extra variables: epigraph variables, or the contact wrenches):
 
     closure.<c>     g rows as they stand, = 0, except the rows no variable moves (below)
@@ -10,8 +10,8 @@ The problem's constraint groups (posture_opt/constraints.py) give the NLP over x
     design joints   a designed joint angle (joints.design): the row q_j - d_k = 0 among the
                     closure rows (no group's: the backend's own), so q_j is its design variable
     design_bounds   bounds on d
-    ik_reach        left out: closure implies it (constraints.py)
-    statics         the statics program's rows over the wrenches (ipopt_push.py)
+    ik_reach        left out: closure implies it (problem/constraints.py)
+    statics         the statics program's rows over the wrenches (backends/ipopt/equilibrium_nlp.py)
 
 Of the 6 closure rows per contact, a row whose Jacobian with respect to (d, q) is
 structurally zero is a constant once the fixed pose is substituted (pitch-only arms cannot
@@ -19,8 +19,8 @@ move a palm's y, roll or yaw): it is dropped after checking its value is within 
 tolerance at the problem's parameter values (else no pose meets it). Keeping it would leave more equalities
 than variables (IPOPT: TOO_FEW_DEGREES_OF_FREEDOM).
 
-Parameters (params.py) are the NLP's ``p``: one compiled solver serves every parameter value
-(``PostureProblem.shared_cache``); :func:`bind` gives it one problem's values and bounds, and
+Parameters (problem/params.py) are the NLP's ``p``: one compiled solver serves every parameter value
+(``Compiled.solver``); :func:`bind` gives it one problem's values and bounds, and
 checks that problem's constant closure rows (:func:`constant_rows_unmet`).
 
 ``PostureNLP.row_groups`` says which group and row each g row is and ``row_scale`` by what
@@ -85,7 +85,7 @@ class _BoundSolver:
 def bind(nlp: PostureNLP, problem, p=None) -> PostureNLP | str:
     """The NLP with ``problem``'s parameter values and bounds; a message (str) when one of its
     constant closure rows is off at those values (no pose meets it). ``p``: the NLP's whole
-    parameter vector where it has entries beyond the problem's parameters (ipopt_push.py)."""
+    parameter vector where it has entries beyond the problem's parameters (backends/ipopt/equilibrium_nlp.py)."""
     off = constant_rows_unmet(nlp, problem)
     if off:
         return off
@@ -213,7 +213,7 @@ def posture_symbols(problem) -> PostureSymbols:
 
 def joint_bounds(problem) -> tuple[np.ndarray, np.ndarray]:
     """(q_lo, q_hi) [rad] per joint, robot order, from the joint_limits group; +-inf elsewhere;
-    a locked joint (the problem's joints.locked, or outside every contact chain: ik_choice.py)
+    a locked joint (the problem's joints.locked, or outside every contact chain: problem/ik_choice.py)
     is held at its value by lo = hi (IPOPT takes it out of the variables)."""
     n = problem.robot.n_joints
     lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
@@ -282,3 +282,8 @@ def nlp_unmet(problem, nlp: PostureNLP, x) -> list[str]:
 
 __all__ = ["PostureNLP", "bind", "posture_symbols", "joint_bounds", "torque_rows", "x_bounds", "nlp_rows",
            "nlp_violations", "nlp_unmet", "ipopt_options", "option_error", "compile_nlp", "row_excess"]
+
+
+# IPOPT's warm-start options: a re-solve from an earlier primal-dual answer (the Resolver, ipopt-eps's chain)
+WARM = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
+        "warm_start_slack_bound_push": 1e-9, "mu_init": 1e-6}

@@ -20,7 +20,7 @@ NLP form: its verdict at x is their worst excess over the weight mg (N rows; Nm 
 mg x 1 m; torques over tau_max), the same normalization as the statics violation v.
 
 The weight mg, the push size P_0 and the unit push direction d_push are not numbers of the
-NLP but entries of its parameter vector, after the problem's own parameters (params.py):
+NLP but entries of its parameter vector, after the problem's own parameters (problem/params.py):
 p = (p_problem, mg, P_0, d_push) (STATICS_P), so that one compiled NLP serves every weight, push
 and direction (``problem.with_params`` of a push parameter compiles nothing); the cache key holds
 only what the rows are built of (options, cone, torsion; the objective kind for a torque one).
@@ -145,7 +145,7 @@ def build_push_nlp(problem, options, profile_file: str = "profile"):
     key = ("balanced-nlp" if balanced else "push-nlp", nlp_mod.options_key(options), st.friction_cone, st.torsion)
     if balanced:
         key += (problem.objective.name, "torque_limits" in problem.constraints)
-    raw, mg_rows = problem.shared_cache(key, lambda: _compile_push_nlp(problem, options, profile_file, balanced))
+    raw, mg_rows = problem.compiled.solver(key, lambda: _compile_push_nlp(problem, options, profile_file, balanced))
     values = statics_values(problem)
     bound = nlp_mod.bind(raw, problem, np.concatenate([problem.param_values, values]))
     if isinstance(bound, str):

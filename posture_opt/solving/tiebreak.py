@@ -21,7 +21,7 @@ comparable: they depend on the backend only through F_ref, not through where its
     2. starts: the N_STARTS sample points of S with the least T, then, where S holds fewer (a
        thin set: case 3's tube), the sample's feasible points of best F (IPOPT starts outside S
        as well as in it); the backend's own answer only where none of these ends in S.
-    3. polish: IPOPT on the set (tiebreak_nlp.py: the solver NLP's rows, closure, statics with
+    3. polish: IPOPT on the set (solving/tiebreak_nlp.py: the solver NLP's rows, closure, statics with
        the wrenches as variables, torque and joint limits, plus s F >= floor, floor = s F_ref -
        t + FLOOR_MARGIN t), minimizing T^2 from each start. The answer is the least T among the
        starts and their polished designs that the constraint layer finds feasible within t of
@@ -45,10 +45,11 @@ what is left free.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
+from ..problem.types import TIE_BREAK_KINDS as KINDS
 from . import tiebreak_nlp as tnlp
 
 SAMPLE_SIZE = 4096  # a power of two (Sobol)
@@ -56,18 +57,6 @@ SAMPLE_SEED = 0
 N_STARTS = 8  # the polish starts: the set's sample points of least T
 FLOOR_MARGIN = 1e-3  # share of the tolerance the NLP keeps inside S (its push rows and the LP agree to ~1e-9)
 SECONDARY_TOL_DEG = 1e-3  # the choice's stated accuracy in T, and the width of what step 4 calls free
-KINDS = {"upright": "the most upright body (least tilt sqrt(Rx^2 + Ry^2) of the pose)",
-         "least_motion": "the least joint motion from the initial posture (||q - q_initial||)"}
-
-
-@dataclass(frozen=True)
-class TieBreak:
-    kind: str  # a key of KINDS
-    tolerance: float  # in the objective's unit
-
-    @property
-    def description(self) -> str:
-        return KINDS[self.kind]
 
 
 def secondary(problem, out: dict, q_initial=None) -> np.ndarray:
@@ -200,4 +189,4 @@ def _ends(problem, sn, best, q_initial, floor, floor_nlp, s, T_max):
              "solves": len(runs)}, sum(r[2] for r in runs))
 
 
-__all__ = ["TieBreak", "KINDS", "secondary", "apply", "SAMPLE_SIZE"]
+__all__ = ["KINDS", "secondary", "apply", "SAMPLE_SIZE"]

@@ -1,6 +1,6 @@
 """Re-solving in real time: a compiled, warm-started IPOPT that follows a moving parameter.
 
-``Resolver(problem, profile)`` keeps one NLP of the problem (backends/ipopt.py or ipopt_push.py:
+``Resolver(problem, profile)`` keeps one NLP of the problem (backends/ipopt/backend.py or equilibrium_nlp.py:
 the parameters, contact values as well as the push's size and direction and the weight, are
 its ``p``, so nothing is compiled again) with IPOPT's warm-start options.
 ``resolve(**params)`` solves the problem at new parameter values from the last answer: the
@@ -25,18 +25,17 @@ import time
 import numpy as np
 
 from ..backends.base import Profile, Result, make_result
-from ..backends.ipopt.equilibrium import build_push_nlp
+from ..backends.ipopt.equilibrium_nlp import build_push_nlp
+from ..backends.ipopt.nlp import WARM
 from .runner import run_profile
 
-WARM = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
-        "warm_start_slack_bound_push": 1e-9, "mu_init": 1e-6}
 
 
 class Resolver:
     """A warm-started IPOPT for one problem family; ``resolve(**params) -> Result``."""
 
     def __init__(self, problem, profile="ipopt", seed: int = 0, jit: bool = False):
-        from ..api import load_profile
+        from ..backends.registry import load_profile
 
         prof = load_profile(profile)
         if prof.backend != "ipopt":

@@ -18,7 +18,7 @@ from pathlib import Path
 from ..backends.base import Profile, Result, make_result
 from ..backends.registry import get_backend
 from ..backends.seeds import draw_seed
-from ..errors import InputError
+from ..errors import InputError, caused_by_interrupt
 
 
 def run_profile(problem, profile: Profile, seed: int | None = None) -> Result:
@@ -49,18 +49,6 @@ def run_profile(problem, profile: Profile, seed: int | None = None) -> Result:
         return make_result(problem, profile, design=None, status="failed", raw_status=type(exc).__name__,
                            message=f"{type(exc).__name__}: {exc}", wall_time_s=time.perf_counter() - t0,
                            evaluations=0, seed=seed)
-
-
-def caused_by_interrupt(exc: BaseException) -> bool:
-    """True when ``exc`` carries a KeyboardInterrupt: CasADi's C++ layer turns Ctrl-C into a
-    SystemError or RuntimeError whose context (or text) is the KeyboardInterrupt."""
-    seen = set()
-    while exc is not None and id(exc) not in seen:
-        seen.add(id(exc))
-        if isinstance(exc, KeyboardInterrupt) or "KeyboardInterrupt" in str(exc):
-            return True
-        exc = exc.__cause__ or exc.__context__
-    return False
 
 
 def check_writable_dir(out_dir) -> Path:

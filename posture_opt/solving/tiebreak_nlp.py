@@ -1,7 +1,7 @@
-"""The tie-break's second stage as NLPs on the backend NLP's own rows (posture_opt/tiebreak.py).
+"""The tie-break's second stage as NLPs on the backend NLP's own rows (posture_opt/solving/tiebreak.py).
 
 With x = (d, q, w, s) and the rows lbg <= g(x) <= ubg of the IPOPT backend's NLP for the problem
-(backends/ipopt.py; backends/ipopt_push.py under a statics objective: the contact wrenches w
+(backends/ipopt/backend.py; backends/ipopt/equilibrium_nlp.py under a statics objective: the contact wrenches w
 beside d and q, so that the push is a function of (pose, q, w)), and f(x) = -sign F(x) its
 objective (sign = +1 to maximize; the exact epigraph form of a min), the set is the rows plus
 
@@ -48,7 +48,7 @@ def set_nlp(problem) -> SetNLP | None:
     """The programs for ``problem`` (its ``tie_break.kind``), or None where the backend NLP cannot
     be built (closure rows no variable moves are off)."""
     from ..backends.ipopt.backend import Options, build_nlp
-    from ..backends.ipopt.equilibrium import build_push_nlp
+    from ..backends.ipopt.equilibrium_nlp import build_push_nlp
 
     opts = Options(ipopt=IPOPT_OPTIONS)
     build = build_push_nlp if problem.statics_objective else build_nlp
@@ -58,7 +58,7 @@ def set_nlp(problem) -> SetNLP | None:
     kind = problem.tie_break.kind
     key = ("tie-break-nlp", kind, problem.objective.name, repr(problem.statics), tuple(problem.constraints),
            tuple(problem.fixed_pose))
-    choose, extent = problem.shared_cache(key, lambda: _compile(problem, base, kind, opts))
+    choose, extent = problem.compiled.solver(key, lambda: _compile(problem, base, kind, opts))
     return SetNLP(choose, extent, base)
 
 

@@ -1,8 +1,11 @@
 """The package's import structure, read from the source with ``ast`` (nothing imported):
 
-(a) no import cycle among posture_opt's modules at module level (imports inside functions are
-    the lazy ones, made to break such cycles or to keep the CLI light, and do not count);
-(b) nothing in posture_opt/report/ imports posture_opt.commands, at any level;
+(a) no import cycle among posture_opt's modules, counting the imports inside functions (a lazy
+    import that closes a circle is a misplaced piece, not a fix);
+(b) the layer contract of pyproject.toml ([tool.importlinter], run by ``lint-imports`` in
+    .ci/run, which counts imports inside functions too) names every package of posture_opt,
+    ignores no import, and holds; the same order checked here from the ast graph, independently;
+(e) posture_opt/ has at most six top-level modules, and no two modules share a file name;
 (c) ``matplotlib.use`` appears at most in posture_opt/cli.py (a library module must not switch
     a notebook user's backend);
 (d) importing posture_opt.cli and building its parser loads neither casadi, cvxpy nor matplotlib
@@ -13,14 +16,16 @@ from __future__ import annotations
 
 import ast
 import json
+import shutil
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 
+
 PKG = Path(__file__).resolve().parents[1] / "posture_opt"
-# The one cycle known and owned elsewhere (backends/, another engineer breaks it): expected until then.
-KNOWN_CYCLES = [{"posture_opt.backends.ipopt.backend", "posture_opt.backends.ipopt.equilibrium"}]
+CONTRACT = tomllib.loads((PKG.parent / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["importlinter"]
 
 
 def module_name(path: Path) -> str:
@@ -110,17 +115,73 @@ def test_graph_sees_the_package():
     g = graph(module_level_only=True)
     assert "posture_opt.study.comparison" in g["posture_opt.report.tables"]
     assert "posture_opt.report.styles" in g["posture_opt.report.case_figures"]
+    assert "posture_opt.errors" in graph(module_level_only=False)["posture_opt.backends.ipopt.backend"]
 
 
-def test_no_import_cycle_at_module_level():
-    found = cycles(graph(module_level_only=True))
-    unexpected = [sorted(c) for c in found if c not in KNOWN_CYCLES]
-    assert unexpected == []
+def test_no_import_cycle_counting_imports_inside_functions():
+    assert [sorted(c) for c in cycles(graph(module_level_only=False))] == []
 
 
-def test_known_backend_cycle_is_gone():
-    """backends/ipopt.py <-> ipopt_push.py: their shared NLP pieces live in backends/nlp.py."""
-    assert not [c for c in cycles(graph(module_level_only=True)) if c in KNOWN_CYCLES]
+def test_cycles_are_found():
+    """The cycle finder itself: a two-module circle and a three-module one."""
+    g = {"a": {"b"}, "b": {"a"}, "c": {"d"}, "d": {"e"}, "e": {"c"}, "f": {"a"}}
+    assert sorted(sorted(c) for c in cycles(g)) == [["a", "b"], ["c", "d", "e"]]
+
+
+def _layers() -> list[list[str]]:
+    (contract,) = CONTRACT["contracts"]
+    assert contract["type"] == "layers" and contract["containers"] == ["posture_opt"]
+    assert "ignore_imports" not in contract and "exhaustive_ignores" not in contract
+    return [[m.strip() for m in layer.split("|")] for layer in contract["layers"]]
+
+
+def _layer_of(module: str, layers) -> int | None:
+    rest = module.split(".", 1)[1] if "." in module else ""
+    top = rest.split(".")[0]
+    return next((k for k, names in enumerate(layers) if top in names), None)
+
+
+def test_the_contract_names_every_package_and_top_level_module():
+    layers = _layers()
+    named = {m for layer in layers for m in layer}
+    tops = {p.stem if p.is_file() else p.name for p in PKG.iterdir()
+            if (p.suffix == ".py" and p.name != "__init__.py") or (p / "__init__.py").exists()}
+    assert tops == named
+
+
+def test_every_import_goes_down_the_layers():
+    """The contract's order read from the ast graph (imports inside functions counted): a module
+    imports only modules of its own package or of a lower layer."""
+    layers = _layers()
+    g = graph(module_level_only=False)
+    up = []
+    for m, deps in g.items():
+        lm = _layer_of(m, layers)
+        for d in deps:
+            ld = _layer_of(d, layers)
+            if lm is not None and ld is not None and ld < lm:
+                up.append((m, d))
+    assert up == []
+
+
+def test_import_linter_keeps_the_contract():
+    """import-linter (the test extra) on the contract: 0 broken, imports inside functions counted."""
+    beside = Path(sys.executable).parent / "lint-imports"
+    exe = str(beside) if beside.exists() else shutil.which("lint-imports")
+    assert exe, "lint-imports (import-linter, in the test extra) is not installed"
+    out = subprocess.run([exe, "--no-cache"], capture_output=True, text=True, cwd=PKG.parent)
+    assert out.returncode == 0, out.stdout[-3000:]
+    assert "1 kept, 0 broken" in out.stdout
+
+
+def test_at_most_six_top_level_modules_and_unique_names():
+    top = sorted(p.name for p in PKG.glob("*.py"))
+    assert len(top) <= 6, top
+    names = {}
+    for p in PKG.rglob("*.py"):
+        if p.name != "__init__.py":
+            names.setdefault(p.name, []).append(str(p.relative_to(PKG)))
+    assert {n: ps for n, ps in names.items() if len(ps) > 1} == {}
 
 
 def test_report_never_imports_commands():
