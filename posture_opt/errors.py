@@ -82,3 +82,16 @@ def caused_by_interrupt(exc: BaseException) -> bool:
             return True
         exc = exc.__cause__ or exc.__context__
     return False
+
+
+def import_extra(module: str, extra: str, where: str = "", key: str = ""):
+    """``importlib.import_module(module)``, or an InputError naming the optional extra of
+    posture-opt that installs it (``pip install "posture-opt[EXTRA]"``), never a ModuleNotFoundError."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as exc:
+        raise InputError(where or "posture-opt", key, f"the Python package '{exc.name}', which the '{extra}' "
+                         f"extra installs: pip install \"posture-opt[{extra}]\" (in a checkout: "
+                         f"pip install -e \".[{extra}]\")", "it is not installed") from None

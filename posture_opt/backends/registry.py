@@ -12,13 +12,13 @@ from __future__ import annotations
 import importlib
 from pathlib import Path
 
+from ..config import shipped
 from ..config.solver_file import SolverFile
 from ..config.validation import validate
 from ..config.yamlio import format_key, load_yaml
 from ..errors import InputError
 from .base import Profile, check_backend
 
-SOLVERS_DIR = Path(__file__).resolve().parents[2] / "solvers"  # the shipped profiles (a checkout or -e install)
 
 BACKENDS = {"ga": "posture_opt.backends.ga", "ipopt": "posture_opt.backends.ipopt.backend",
             "grid": "posture_opt.backends.grid", "cmaes": "posture_opt.backends.cmaes",
@@ -33,8 +33,8 @@ def get_backend(name: str):
 
 
 def shipped_profiles() -> list[str]:
-    """Names of the shipped solver profiles (solvers/*.yaml)."""
-    return sorted(p.stem for p in SOLVERS_DIR.glob("*.yaml")) if SOLVERS_DIR.is_dir() else []
+    """Names of the shipped solver profiles (solvers/*.yaml, config/shipped.py)."""
+    return shipped.names("profile")
 
 
 def load_profile(path_or_name) -> Profile:
@@ -47,15 +47,7 @@ def load_profile(path_or_name) -> Profile:
 
 def profile_path(path_or_name) -> Path:
     """The file of a profile given by path or by shipped name."""
-    text = str(path_or_name)
-    path = Path(text)
-    if not path.suffix and not path.exists():
-        named = SOLVERS_DIR / f"{text}.yaml"
-        if not named.is_file():
-            raise InputError("profile", "name", "a profile file or a shipped profile name "
-                             f"({', '.join(shipped_profiles())})", f"'{text}'")
-        path = named
-    return path
+    return shipped.resolve("profile", path_or_name)
 
 
 def _load_profile_file(path) -> Profile:

@@ -44,7 +44,6 @@ VIA_LIFT_M = 0.03  # the via point: the straight line's midpoint, Pz raised by t
 # GIF (the straight trajectory's are beside it), which no report linked (1.2 s of CPU of reproduce)
 VIA_FIGURES = {"snapshots": "Side-view snapshots through the via point.",
                "profile": "Speed and distance along the curve; the via point's time dashed."}
-REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
 def register(sub) -> None:
@@ -55,7 +54,7 @@ def register(sub) -> None:
                    help="cases solved in parallel processes (default: one per case, at most the CPU count)")
     p.add_argument("--root", default=None, metavar="DIR",
                    help="folder holding problems/ and solvers/ (default: the current folder if it has them, "
-                        "else the source tree)")
+                        "else the shipped ones)")
     add_formats_option(p)
     p.set_defaults(func=run)
 
@@ -63,8 +62,16 @@ def register(sub) -> None:
 def find_root(root) -> Path:
     if root is not None:
         return Path(root)
+    from ..config.shipped import data_root
+
     cwd = Path.cwd()
-    return cwd if (cwd / "problems").is_dir() and (cwd / "solvers").is_dir() else REPO_ROOT
+    if (cwd / "problems").is_dir() and (cwd / "solvers").is_dir():
+        return cwd
+    root = data_root()
+    if root is None:
+        raise InputError("command line", "--root", "a folder holding problems/ and solvers/ (the package's own "
+                         "data is missing: reinstall posture-opt)", "none given, none shipped")
+    return root
 
 
 def inputs(root: Path):

@@ -18,6 +18,7 @@ from typing import Literal
 
 from pydantic import Field, ValidationInfo, field_validator, model_validator
 
+from . import shipped
 from .quantities import (Angle_deg, Direction, Flag, Force_N, Friction, Gravity_mps2, Length_m, Moment_Nm, Number,
                          PushForce_N, Torque_Nm, Weight_N, check_pose_value, vec3)
 from .validation import Strict
@@ -182,11 +183,12 @@ class ProblemFile(Strict):
         # a path relative to the problem file (validate() passes the file's path as context)
         here = (info.context or {}).get("path")
         if here is not None:
-            target = Path(os.path.abspath(Path(here).parent / v))  # no resolve(): a symlink loop would raise
+            target = Path(os.path.abspath(shipped.robot_file(here, v)))  # no resolve(): a symlink loop would raise
             problem = regular_file_problem(target)
             if problem == "no such file":
-                raise ValueError("a path to an existing robot file (relative to the problem file) "
-                                 f"(found '{v}' -> {target}, which does not exist)")
+                raise ValueError("a path to an existing robot file (relative to the problem file) or a shipped "
+                                 f"robot's name ({', '.join(shipped.names('robot'))}) (found '{v}' -> {target}, "
+                                 "which does not exist)")
             if problem:
                 raise ValueError(f"a path to a robot file (relative to the problem file) (found '{v}' -> {target}, "
                                  f"{problem})")

@@ -44,7 +44,7 @@ import numpy as np
 
 from ..config.robot_file import load_urdf_wrapper
 from ..config.yamlio import regular_file_problem
-from ..errors import InputError
+from ..errors import InputError, import_extra
 from . import spatial
 from .robot import Contact, Joint, Link, Robot
 
@@ -85,8 +85,7 @@ def read_urdf(path) -> UrdfDoc:
         raise InputError(str(path), "", "a readable file", exc.strerror or str(exc)) from None
     if len(data) > MAX_URDF_BYTES:
         raise InputError(str(path), "", f"a URDF of at most {MAX_URDF_BYTES:,} bytes", "a larger file")
-    from lxml import etree
-
+    etree = import_extra("lxml.etree", "urdf", str(path))
     parser = etree.XMLParser(resolve_entities=False, no_network=True, remove_blank_text=True)
     try:
         root = etree.fromstring(data, parser=parser)
@@ -97,8 +96,7 @@ def read_urdf(path) -> UrdfDoc:
     if root.tag != "robot":
         raise InputError(str(path), "", "a <robot> element at the top", f"<{root.tag}>", root.sourceline)
     lines = _check_structure(path, root)
-    import yourdfpy
-
+    yourdfpy = import_extra("yourdfpy", "urdf", str(path))
     try:
         urdf = yourdfpy.URDF.load(io.BytesIO(data), build_scene_graph=False, build_collision_scene_graph=False,
                                   load_meshes=False, load_collision_meshes=False)
@@ -358,7 +356,7 @@ def package_file(doc, ref) -> Path:
         dist = metadata.distribution(ref.package)
     except metadata.PackageNotFoundError:
         extra = EXTRAS.get(ref.package)
-        how = f'pip install -e ".[{extra}]"' if extra else f"pip install {ref.package}"
+        how = f'pip install "posture-opt[{extra}]"' if extra else f"pip install {ref.package}"
         raise doc.error(("urdf", "package"), f"an installed Python distribution ({how})",
                         f"'{ref.package}', which is not installed") from None
     want = "/" + ref.path.strip("/")

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import constraints as cons
+from ..config import shipped
 from ..config.problem_file import POSE_KEYS, ProblemFile
 from ..config.validation import validate
 from ..config.yamlio import Document, load_yaml
@@ -29,9 +30,10 @@ from .compiled import Compiled
 from .types import ContactTarget, DesignVar, Objective, PostureProblem, StaticsSettings, TieBreak
 
 
-def load_problem(path) -> PostureProblem:
-    """Load, validate and build a problem file; every failure is an InputError."""
-    return build_problem(load_yaml(path))
+def load_problem(path_or_name) -> PostureProblem:
+    """Load, validate and build a problem file, given by path or by shipped name ("paper-case1");
+    every failure is an InputError."""
+    return build_problem(load_yaml(shipped.resolve("problem", path_or_name)))
 
 
 def problem_from_dict(data: dict, base_dir=None) -> PostureProblem:
@@ -51,7 +53,7 @@ def build_problem(raw: Document, values: dict | None = None, shared: Compiled | 
     first = shared  # with_params: the first build's compiled Functions (a new IK seed compiles its own)
     spec = validate(ProblemFile, doc)
     path = doc.path
-    robot_path = (Path(path).parent / spec.robot).resolve()
+    robot_path = shipped.robot_file(path, spec.robot).resolve()
     if not robot_path.exists():
         raise doc.error(("robot",), "a path to an existing robot file (relative to the problem file)",
                         f"'{spec.robot}' -> {robot_path}, which does not exist")
