@@ -23,3 +23,15 @@ def draw_seed() -> int:
     import secrets
 
     return secrets.randbelow(SEED_MODULUS)
+
+
+def as_seed(seed) -> int:
+    """A seed given by a caller as an int (a numpy integer too); an InputError for anything else
+    (a bool, a float, a string)."""
+    import numbers
+
+    from ..errors import InputError
+
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
+        raise InputError("seed", "", "an integer (or None: one is drawn and recorded)", repr(seed)[:60])
+    return int(seed)

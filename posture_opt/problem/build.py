@@ -10,6 +10,7 @@ document with other parameter values, the compiled Functions shared (problem/par
 from __future__ import annotations
 
 import copy
+import os
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +19,7 @@ from . import constraints as cons
 from ..config import shipped
 from ..config.problem_file import POSE_KEYS, ProblemFile
 from ..config.validation import validate
-from ..config.yamlio import Document, load_yaml
+from ..config.yamlio import MAX_DEPTH, Document, load_yaml
 from ..errors import InputError
 from .ik_choice import choose_ik
 from ..model import spatial
@@ -33,6 +34,9 @@ from .types import ContactTarget, DesignVar, Objective, PostureProblem, StaticsS
 def load_problem(path_or_name) -> PostureProblem:
     """Load, validate and build a problem file, given by path or by shipped name ("paper-case1");
     every failure is an InputError."""
+    if not isinstance(path_or_name, (str, os.PathLike)):
+        raise InputError("problem", "", "a problem file's path or a shipped problem's name",
+                         f"{type(path_or_name).__name__} {path_or_name!r}"[:80])
     return build_problem(load_yaml(shipped.resolve("problem", path_or_name)))
 
 
@@ -42,7 +46,24 @@ def problem_from_dict(data: dict, base_dir=None) -> PostureProblem:
     if not isinstance(data, dict):
         raise InputError("<problem dict>", "", "a mapping shaped like a problem file", type(data).__name__)
     base = Path.cwd() if base_dir is None else Path(base_dir)
-    return build_problem(Document(base / "<problem dict>", copy.deepcopy(data)))
+    where = base / "<problem dict>"
+    if _depth(data) > MAX_DEPTH:
+        raise InputError(str(where), "", f"at most {MAX_DEPTH} levels of nesting (as in a problem file)",
+                         "deeper nesting")
+    return build_problem(Document(where, copy.deepcopy(data)))
+
+
+def _depth(obj, limit: int = MAX_DEPTH + 1) -> int:
+    """The nesting depth of dicts and lists in obj, counted up to limit (no recursion)."""
+    deepest, stack = 0, [(obj, 1)]
+    while stack:
+        x, d = stack.pop()
+        if isinstance(x, (dict, list, tuple)):
+            deepest = max(deepest, d)
+            if d >= limit:
+                return d
+            stack.extend((v, d + 1) for v in (x.values() if isinstance(x, dict) else x))
+    return deepest
 
 
 def build_problem(raw: Document, values: dict | None = None, shared: Compiled | None = None) -> PostureProblem:

@@ -140,7 +140,12 @@ def check_values(problem_name: str, params: tuple[Param, ...], values: dict) -> 
         if k not in known:
             names = ", ".join(sorted(known)) or "none"
             raise InputError(problem_name, f"params.{k}", f"a parameter of the problem ({names})", f"'{k}'")
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
-            raise InputError(problem_name, f"params.{k}", "a finite number", repr(v))
-        out[k] = float(v)
+        try:
+            x = None if isinstance(v, bool) else float(v) if isinstance(v, (int, float)) else None
+        except OverflowError:  # an int beyond the floats (10**400)
+            x = None
+        if x is None or not math.isfinite(x):
+            found = repr(v) if len(repr(v)) <= 40 else f"{repr(v)[:40]}... ({type(v).__name__})"
+            raise InputError(problem_name, f"params.{k}", "a finite number", found)
+        out[k] = x
     return out

@@ -27,6 +27,8 @@ import numpy as np
 from ..backends.base import Profile, Result, make_result
 from ..backends.ipopt.equilibrium_nlp import build_push_nlp
 from ..backends.ipopt.nlp import WARM
+from ..backends.seeds import as_seed
+from ..errors import InputError
 from .runner import run_profile
 
 
@@ -39,8 +41,9 @@ class Resolver:
 
         prof = load_profile(profile)
         if prof.backend != "ipopt":
-            raise ValueError(f"a Resolver needs an IPOPT profile, found backend '{prof.backend}'")
-        self.problem, self.profile, self.seed = problem, prof, int(seed)
+            raise InputError(prof.name, "backend", "an IPOPT profile (a Resolver re-solves one IPOPT NLP)",
+                             f"'{prof.backend}'")
+        self.problem, self.profile, self.seed = problem, prof, as_seed(seed)
         opts = prof.options
         self.options = opts.model_copy(update={"ipopt": dict(opts.ipopt) | WARM})
         self.jit = bool(jit)  # CasADi's JIT of the NLP's Functions (a C compiler; ~20 s once, ~2x faster steps)

@@ -17,16 +17,14 @@ from pathlib import Path
 
 from ..backends.base import Profile, Result, make_result
 from ..backends.registry import get_backend
-from ..backends.seeds import draw_seed
+from ..backends.seeds import as_seed, draw_seed
 from ..errors import InputError, caused_by_interrupt
 
 
 def run_profile(problem, profile: Profile, seed: int | None = None) -> Result:
     """Solve ``problem`` with ``profile``. The one seed rule: None draws a seed (recorded in the
     Result), any int is used as given (backends reduce it mod 2^32, seeds.py)."""
-    if seed is None:
-        seed = draw_seed()
-    seed = int(seed)
+    seed = draw_seed() if seed is None else as_seed(seed)
     backend = get_backend(profile.backend)
     if not backend.available():
         return make_result(problem, profile, design=None, status="failed", raw_status="unavailable",
