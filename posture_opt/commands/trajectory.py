@@ -25,7 +25,6 @@ steps marked in the CSV's ``status`` column and in summary.json); 2 bad input.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import os
 import sys
@@ -116,16 +115,9 @@ def _pick_result(path: str, doc: dict, solver: str | None) -> tuple[dict, str]:
 
 
 def _load_result_json(path: str):
-    try:
-        with open(path) as fh:
-            doc = json.load(fh)
-    except OSError as exc:
-        raise InputError(path, "", "a readable `solve --json` output", exc.strerror or str(exc)) from None
-    except UnicodeDecodeError as exc:
-        raise InputError(path, "", "JSON text (a `solve --json` output)", f"undecodable bytes: {exc.reason}") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(path, "", "JSON (a `solve --json` output)", f"invalid JSON: {exc.msg} (column {exc.colno})",
-                         exc.lineno) from None
+    from ..config.jsonio import load_json
+
+    doc = load_json(path, "a `solve --json` output or a `compare` results.json")
     if not isinstance(doc, dict):
         raise InputError(path, "", "a JSON object (a `solve --json` output)", type(doc).__name__)
     return doc

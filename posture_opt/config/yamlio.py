@@ -210,25 +210,27 @@ class _Builder:
         return str(key)
 
 
-def read_text(path: Path) -> str:
-    """The file's text: a regular file of at most MAX_BYTES, UTF-8; InputError otherwise."""
+def read_text(path: Path, kind: str = "a YAML file", max_bytes: int = MAX_BYTES) -> str:
+    """The file's text: a regular file of at most ``max_bytes``, UTF-8; InputError otherwise
+    (``kind`` names what the file should be)."""
     what = regular_file_problem(path)
     if what == "no such file":
         raise InputError(str(path), "", "an existing file", "no such file")
     if what is not None:
-        raise InputError(str(path), "", "a YAML file", what)
+        raise InputError(str(path), "", kind, what)
     try:
         # O_NONBLOCK: should the path have become a FIFO since the stat, opening it does not block
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
         with os.fdopen(fd, "rb") as fh:
             if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
-                raise InputError(str(path), "", "a YAML file", "not a regular file")
-            data = fh.read(MAX_BYTES + 1)
+                raise InputError(str(path), "", kind, "not a regular file")
+            data = fh.read(max_bytes + 1)
     except OSError as exc:
         raise InputError(str(path), "", "a readable file", exc.strerror or str(exc)) from None
-    if len(data) > MAX_BYTES:
+    if len(data) > max_bytes:
         size = os.stat(path).st_size
-        raise InputError(str(path), "", f"a file of at most {MAX_BYTES:,} bytes (1 MB)", f"{size:,} bytes")
+        raise InputError(str(path), "", f"a file of at most {max_bytes:,} bytes ({max_bytes / 1e6:g} MB)",
+                         f"{size:,} bytes")
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
