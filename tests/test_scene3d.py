@@ -298,3 +298,20 @@ def test_urdf_without_elements_of_the_kind(tmp_path):
         robot_scene(robot, np.zeros(6), np.zeros(1), geometry="collision")
     assert "<collision>" in e.value.expected and e.value.file.endswith("r.urdf")
     assert link_geometry.resolve_mesh(tmp_path / "r.urdf", "x.stl") is None
+
+
+def test_one_call_writes_an_answers_views(paper_problem, tmp_path):
+    """write_answer_views: the problem's robot at a design, the stills and the page in one call."""
+    pytest.importorskip("viser")
+    from PIL import Image
+
+    from posture_opt.plotting.scene_html import embedded_messages
+    from posture_opt.plotting.views3d import write_answer_views
+
+    d = committed_design(paper_problem, "paper/case1")
+    out = write_answer_views(paper_problem, d, tmp_path / "views", "ipopt", name="paper-case1: ipopt")
+    assert out == {"png": tmp_path / "views" / "ipopt.png", "html": tmp_path / "views" / "ipopt.html"}
+    assert Image.open(out["png"]).size[0] == 3 * round(110 * 4.4)
+    page = out["html"].read_text()
+    assert "paper-case1: ipopt" in page and "capsules geometry" in page
+    assert sum(m["type"] == "MeshMessage" for m in embedded_messages(page)) == 15

@@ -191,8 +191,9 @@ def callouts(ax, pairs) -> list:
     """Each pair's number in a column beside the robot, a leader line to its line's midpoint.
 
     The midpoints are projected to the axes' 2D frame (mplot3d's proj_transform at the current view);
-    a midpoint right of the centre gets its number in the right column, the others in the left,
-    each column in the midpoints' vertical order, CALLOUT_GAP apart (axes fraction).
+    the right half of them (by image x; the middle one goes to the side of the panel's centre it
+    lies on) get their numbers in the right column, the others in the left, each column in the
+    midpoints' vertical order, CALLOUT_GAP apart (axes fraction).
     """
     from mpl_toolkits.mplot3d import proj3d
 
@@ -201,9 +202,12 @@ def callouts(ax, pairs) -> list:
     to_axes = ax.transData + ax.transAxes.inverted()
     mids = [0.5 * (np.asarray(p.p_a_world_m) + np.asarray(p.p_b_world_m)) for p in pairs]
     uv = np.array([to_axes.transform(proj3d.proj_transform(*m, ax.get_proj())[:2]) for m in mids])
+    order = list(np.argsort(uv[:, 0], kind="stable"))
+    n_left = len(order) // 2 + (len(order) % 2 if uv[order[len(order) // 2], 0] < 0.5 else 0)
+    columns = {False: order[:n_left], True: order[n_left:]}
     out = []
     for right in (False, True):
-        ks = [k for k in range(len(pairs)) if (uv[k, 0] >= 0.5) == right]
+        ks = list(columns[right])
         ks.sort(key=lambda k: -uv[k, 1])
         if not ks:
             continue
@@ -233,26 +237,38 @@ def legend_handles(scene) -> list:
     return handles
 
 
-def _key(fig, scene, bottom_in: float) -> None:
-    """The colour key, and under it the numbered pairs, in the figure's bottom ``bottom_in`` inches."""
+KEY_ROW_IN = 0.17  # a row of the colour key
+PAIR_ROW_IN = 0.13  # a line of the numbered pairs
+
+
+def _key_columns(scene, n_views: int) -> int:
+    return min(len(legend_handles(scene)), 3 * n_views)
+
+
+def _key_height_in(scene, n_views: int) -> float:
+    rows = -(-len(legend_handles(scene)) // _key_columns(scene, n_views))
+    return 0.1 + KEY_ROW_IN * rows + (0.08 + PAIR_ROW_IN * len(scene.pairs) if scene.pairs else 0.0)
+
+
+def _key(fig, scene, n_views: int) -> None:
+    """The colour key, and under it the numbered pairs, at the figure's bottom."""
     h = fig.get_figheight()
-    fig.legend(handles=legend_handles(scene), loc="upper center", bbox_to_anchor=(0.5, bottom_in / h), ncol=6,
-               fontsize=7, frameon=False)
+    handles = legend_handles(scene)
+    rows = -(-len(handles) // _key_columns(scene, n_views))
+    fig.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, _key_height_in(scene, n_views) / h),
+               ncol=_key_columns(scene, n_views), fontsize=7, frameon=False, borderaxespad=0.2)
     if scene.pairs:
         lines = [f"{k}  {p.text}" for k, p in enumerate(scene.pairs, start=1)]
-        fig.text(0.5, (bottom_in - 0.3) / h, "\n".join(lines), va="top", ha="center", multialignment="left",
+        top_in = _key_height_in(scene, n_views) - 0.1 - KEY_ROW_IN * rows
+        fig.text(0.5, top_in / h, "\n".join(lines), va="top", ha="center", multialignment="left",
                  fontsize=7, color=PAIR_COLOR, family="monospace")
-
-
-def _key_height_in(scene) -> float:
-    return 0.35 + (0.15 + 0.13 * len(scene.pairs) if scene.pairs else 0.0)
 
 
 def figure_views(scene, views=tuple(VIEWS), *, max_faces: int = MAX_FACES, panel_in: float = 4.4,
                  polygons=None) -> Figure:
     """The views side by side (a square panel of ``panel_in`` inches each) under the scene's name,
     over one colour key and the numbered pairs."""
-    key_in, title_in = _key_height_in(scene), 0.45
+    key_in, title_in = _key_height_in(scene, len(views)), 0.45
     fig = Figure(figsize=(panel_in * len(views), title_in + panel_in + key_in))
     H = fig.get_figheight()
     polys = scene_polygons(scene, max_faces) if polygons is None else polygons
@@ -261,7 +277,7 @@ def figure_views(scene, views=tuple(VIEWS), *, max_faces: int = MAX_FACES, panel
         ax = fig.add_axes((k * w, key_in / H, w, panel_in / H), projection="3d")
         draw_view(ax, scene, VIEWS[name], max_faces=max_faces, polygons=polys)
     fig.suptitle(scene.name, fontsize=10, y=1 - 0.05 / H, va="top")
-    _key(fig, scene, key_in)
+    _key(fig, scene, len(views))
     return fig
 
 
