@@ -7,7 +7,7 @@ the body above them (model/urdf.py merges them), at
     T_body_link = T_origin(fixed joint 1) ... T_origin(fixed joint k)      (4x4, from the body down)
 
 and a link that is a moving joint's child is that joint's body frame itself (T_body_link = I).
-Each element gives ``T_link_shape`` = its ``<origin>`` and a shape of model/scene.py: box, sphere,
+Each element gives ``T_link_shape`` = its ``<origin>`` and a shape of model/shapes.py: box, sphere,
 cylinder, or a mesh file with its ``scale``. A mesh's ``filename`` is resolved as ROS does:
 ``package://NAME/rest`` under a folder NAME that holds the URDF (example-robot-data installs its
 robots under .../share/example-robot-data/robots/), else under NAME in a folder of
@@ -33,7 +33,7 @@ import numpy as np
 
 from ..errors import InputError
 from .robot import Robot
-from .scene import Box, Capsule, Cylinder, Mesh, Sphere
+from .shapes import Box, Capsule, Cylinder, Mesh, Sphere
 
 MIN_SEGMENT_M = 1e-3
 SOLE_PLATE_M = 0.02

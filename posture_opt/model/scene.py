@@ -7,14 +7,8 @@ of one link:
     T_world_shape = T_world_link @ T_link_shape
 
 where ``T_world_link`` is the link frame at the posture and ``T_link_shape`` the element's own
-placement in it (a URDF ``<visual>``/``<collision>`` ``<origin>``). The shape lies in its own frame:
-
-    Mesh(path, scale)          the file's vertices, each axis times scale
-    Sphere(radius_m)           centred at the origin
-    Box(size_m)                centred, edges along the axes
-    Cylinder(radius_m, length_m), Capsule(radius_m, length_m)
-                               axis z, centred: the segment z in [-length/2, length/2] swept by the
-                               radius (flat ends for the cylinder, as in URDF; round for the capsule)
+placement in it (a URDF ``<visual>``/``<collision>`` ``<origin>``); the shape (mesh, sphere, box,
+cylinder, capsule: model/shapes.py, re-exported here) lies in its own frame.
 
 Link frames come from the project's own kinematics: ``forward_kinematics(robot, pose, q)`` gives
 ``T_world_body`` for the base and every moving joint's child link, and a URDF link fixed to a body
@@ -31,13 +25,14 @@ pushed object).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
 from ..errors import InputError
+from . import link_geometry
 from .robot import Robot, forward_kinematics
+from .shapes import SHAPES, Box, Capsule, Cylinder, Mesh, Sphere
 
 GEOMETRIES = ("visual", "collision", "capsules")
 CAPSULE_RADIUS_M = 0.035  # the paper robot's links as capsules: 7 cm thick limbs on 0.2-0.25 m links
@@ -53,43 +48,12 @@ def _eye():
 
 
 @dataclass(frozen=True, eq=False)
-class Mesh:
-    path: Path
-    scale: tuple = (1.0, 1.0, 1.0)
-
-
-@dataclass(frozen=True)
-class Sphere:
-    radius_m: float
-
-
-@dataclass(frozen=True)
-class Box:
-    size_m: tuple  # (x, y, z) edge lengths
-
-
-@dataclass(frozen=True)
-class Cylinder:
-    radius_m: float
-    length_m: float
-
-
-@dataclass(frozen=True)
-class Capsule:
-    radius_m: float
-    length_m: float
-
-
-SHAPES = (Mesh, Sphere, Box, Cylinder, Capsule)
-
-
-@dataclass(frozen=True, eq=False)
 class Body:
     """One geometry element of one link, placed at the posture (see the module docstring)."""
 
     link: str
     T_world_link: np.ndarray
-    shape: object  # one of SHAPES
+    shape: object  # one of SHAPES (model/shapes.py)
     T_link_shape: np.ndarray = field(default_factory=_eye)
     side: str = "trunk"  # "left" | "right" | "trunk": which limb moves it (the colour key)
     color: tuple = COLORS["trunk"]  # RGB in [0, 1]
@@ -169,8 +133,6 @@ def robot_scene(robot: Robot, pose, q, *, geometry: str | None = None, capsule_r
     "capsules" (a capsule of ``capsule_radius_m`` along every link, model/link_geometry.py); None:
     "visual" for a URDF robot, "capsules" for a YAML robot.
     """
-    from . import link_geometry
-
     if geometry is None:
         geometry = "visual" if robot.urdf_path is not None else "capsules"
     if geometry not in GEOMETRIES:
@@ -240,4 +202,4 @@ def problem_scene(problem, design, *, q=None, geometry: str | None = None, pairs
 
 
 __all__ = ["Scene", "Body", "EnvBox", "MarkedPair", "Mesh", "Sphere", "Box", "Cylinder", "Capsule", "robot_scene",
-           "problem_scene", "pushed_object", "ground_height", "body_frames", "body_sides", "GEOMETRIES"]
+           "problem_scene", "pushed_object", "ground_height", "body_frames", "body_sides", "GEOMETRIES", "SHAPES"]

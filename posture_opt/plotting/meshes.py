@@ -20,7 +20,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..model.scene import Box, Capsule, Cylinder, Mesh, Sphere
+from ..model.shapes import Box, Capsule, Cylinder, Mesh, Sphere
 
 MAX_FACES = 2000
 

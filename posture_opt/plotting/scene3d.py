@@ -13,9 +13,10 @@ Shading (flat, two-sided, per view): a face of unit normal n gets its colour tim
 ``AMBIENT + (1 - AMBIENT) |n . l|`` with l the light direction, from above the camera and over its
 left shoulder, so the faces turned to the viewer are brightest. Colours: the robot's left limbs
 blue, right limbs orange, the trunk grey (model/scene.py), boxes translucent, the ground a 10 cm
-checkerboard (its scale). Marked pairs: a red line between the two points, a dot at each, a
-number beside it and the numbered labels in the figure's key; drawn over the triangles, so a
-pair inside a body still shows.
+checkerboard (its scale). Marked pairs: a red line between the two points with a dot at each,
+drawn over the triangles (so a pair inside a body still shows), and its number in a circle in a
+column beside the robot on a leader line to its midpoint (``callouts``); the numbered texts
+(label and signed distance) under the colour key.
 
 Views (camera direction from the scene: elevation above the x-y plane, azimuth from +x towards +y):
 

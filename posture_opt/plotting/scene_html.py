@@ -38,7 +38,7 @@ from ..model.scene import COLORS
 from .meshes import box_corners, scene_bounds, shape_triangles
 from .scene3d import VIEWS
 
-MAX_FACES = 4000  # a link's triangles in the page: 2x the stills' (the page is looked at close up)
+MAX_FACES = 2000  # triangles a link in the page, as in the stills: G1 1.7 MB (4,000: 2.3 MB; reports/bench/views3d.md)
 PAIR_RGB = (214, 39, 40)
 BOX_OPACITY = 0.3
 LABEL_OFFSET_M = 0.30  # sideways from a pair's midpoint to its label
