@@ -91,3 +91,17 @@ def test_resolver_needs_ipopt(case1):
     assert err.value.key == "backend" and "'ga'" in err.value.found
     with pytest.raises(InputError):
         po.Resolver(case1, "ipopt", seed="x")
+
+
+def test_result_reads_short_and_by_name(case1):
+    r = po.solve(case1, "ipopt", seed=0)
+    text = repr(r)
+    assert len(text) < 300 and "status='optimal'" in text and "Px:" in text, text
+    assert r.__doc__ and "STATUSES" in r.__doc__
+    d = r.to_dict()
+    assert d == r.to_json(case1) and d["status"] == "optimal"
+    joints = r.joints
+    assert list(joints) == [j.name for j in case1.robot.joints]
+    first = case1.robot.joints[0]
+    assert joints[first.name]["angle_deg"] == pytest.approx(np.degrees(r.q[first.index]))
+    assert joints[first.name]["torque_Nm"] == r.tau_Nm[first.index]

@@ -28,7 +28,12 @@ def test_initial_pose_evaluates(capsys):
     code, out, err = run_cli(capsys, "evaluate", PROBLEMS / "paper-initial.yaml", "--json")
     assert code == 0
     data = json.loads(out)
-    assert set(data) == {"pose", "ik_ok", "joints", "metrics"}
+    assert set(data) == {"problem", "pose", "design", "ik_ok", "unreachable", "joints", "metrics", "objective",
+                         "feasible", "violations"}
+    import posture_opt as po
+
+    problem = po.load_problem(PROBLEMS / "paper-initial.yaml")
+    assert data == json.loads(json.dumps(po.evaluate(problem, problem.initial_design)))  # evaluate --json = po.evaluate
     assert data["pose"] == {"Px": 0.075, "Py": 0.0, "Pz": 0.75, "Rx_deg": 0.0, "Ry_deg": 0.0, "Rz_deg": 0.0}
     assert [j["number"] for j in data["joints"]] == list(range(1, 19))
     assert set(data["joints"][0]) == {"number", "name", "angle_deg", "torque_Nm", "torque_max_Nm"}

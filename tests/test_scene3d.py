@@ -21,7 +21,7 @@ import pytest
 import posture_opt as po
 from posture_opt.errors import InputError
 from posture_opt.model import link_geometry
-from posture_opt.model.robot import load_robot
+from posture_opt.model.loading import load_robot
 from posture_opt.model.scene import Capsule, MarkedPair, Mesh, problem_scene, robot_scene
 
 from conftest import PROBLEMS

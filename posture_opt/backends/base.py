@@ -32,8 +32,21 @@ class Profile:
     path: Path | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Result:
+    """What a backend answered on a problem, in one shape for every backend.
+
+    ``status`` is one of STATUSES (``raw_status`` the solver's own word, ``message`` why);
+    ``design`` the answer in SI (m, rad; None without one), ``q`` its joint angles [rad],
+    ``tau_Nm`` the joint torques, ``metrics`` the four metrics, ``objective_value`` F, all
+    recomputed at the answer by the problem's shared Functions (so answers compare like with
+    like); ``max_violation`` and ``violations`` the constraint layer's verdict there (normalized,
+    0 = met); ``certified`` True for an optimum the backend certifies (the grid). In file units:
+    :attr:`design_file_units`, :attr:`joints` (by joint name); the ``solve --json`` form:
+    :meth:`to_dict`. ``history`` and ``extra`` hold what a backend records beside (a GA's
+    logbook, IPOPT's starts).
+    """
+
     problem: str
     solver: str
     backend: str
@@ -60,6 +73,31 @@ class Result:
     @property
     def found(self) -> bool:
         return self.status in ("optimal", "feasible")
+
+    def __repr__(self) -> str:
+        parts = [f"solver={self.solver!r}", f"status={self.status!r}"]
+        if self.objective_value is not None:
+            parts.append(f"objective={self.objective_value:.6g}")
+        design = self.design_file_units
+        if design is not None:
+            parts.append("design={" + ", ".join(f"{k}: {v:.4g}" for k, v in design.items()) + "}")
+        elif self.design is not None:
+            parts.append(f"design={np.array2string(np.asarray(self.design), precision=4)}")
+        parts += [f"max_violation={self.max_violation:.2g}", f"evaluations={self.evaluations}",
+                  f"wall_time_s={self.wall_time_s:.3g}"]
+        return f"Result({', '.join(parts)})"
+
+    @property
+    def joints(self) -> dict | None:
+        """{joint name: {"angle_deg", "torque_Nm", "torque_max_Nm"}} at the answer (None without one)."""
+        if self.q is None or self.problem_ref is None:
+            return None
+        rows = joints_list(self.problem_ref, self.q, self.tau_Nm)
+        return {r["name"]: {k: r[k] for k in ("angle_deg", "torque_Nm", "torque_max_Nm")} for r in rows}
+
+    def to_dict(self, problem=None) -> dict:
+        """The ``solve --json`` form: plain numbers, lists and dicts (JSON-ready)."""
+        return self.to_json(problem)
 
     @property
     def design_file_units(self) -> dict | None:

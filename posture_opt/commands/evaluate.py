@@ -25,14 +25,9 @@ def run(args) -> int:
 
     problem = load_problem(args.problem)
     design = parse_pose_arg(problem, args.pose) if args.pose else problem.initial_design
-    s = posture_summary(problem, design)
-    out = {k: s[k] for k in ("pose", "ik_ok", "joints", "metrics")}
-    if not s["ik_ok"]:
-        out["unreachable"] = s["unreachable"]
-    if s["objective"] is not None:
-        out["objective"] = s["objective"]
+    s = posture_summary(problem, design)  # po.evaluate's answer: --json prints it whole
     if args.json:
-        print_json(out)
+        print_json(s)
     else:
         print(render_text(problem, s))
     if not s["ik_ok"]:

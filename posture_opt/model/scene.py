@@ -31,7 +31,8 @@ import numpy as np
 
 from ..errors import InputError
 from . import link_geometry
-from .robot import Robot, forward_kinematics
+from .robot import Robot
+from .kinematics import forward_kinematics
 from .shapes import SHAPES, Box, Capsule, Cylinder, Mesh, Sphere
 
 GEOMETRIES = ("visual", "collision", "capsules")
