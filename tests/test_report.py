@@ -26,7 +26,7 @@ from posture_opt.report import case_figures as figs
 from posture_opt.report.atomic import MARKER
 from posture_opt.report.case import SECTION_TITLES
 from posture_opt.report.markdown import parse_tables
-from posture_opt.report.paper import objective_from_metrics
+from posture_opt.study.paper import objective_from_metrics
 from posture_opt.report.tables import METRIC_LABELS
 from posture_opt.problem.views import metrics_dict
 

@@ -288,16 +288,20 @@ def test_solver_with_a_single_result_or_a_pose(problem, tmp_path):
 
 # ---- reproduce: the via trajectory and one line per finished case ----------------------------
 def test_reproduce_via_trajectory(problem, tmp_path):
-    blocks, note = reproduce.write_via_trajectory(problem, TARGET, tmp_path)
+    from posture_opt.report import trajectory as report_trajectory
+    from posture_opt.study.trajectories import VIA_LIFT_M
+
+    rec = reproduce.via_trajectory(problem, TARGET, tmp_path)
+    blocks, note = report_trajectory.blocks(problem, [rec]), report_trajectory.note(problem, rec)
     out = tmp_path / "trajectory-via"
     summary = json.loads((out / "summary.json").read_text())
     (v,) = summary["via_points"]
     mid = 0.5 * (problem.initial_design + TARGET)
-    assert v["design"]["Pz"] == pytest.approx(mid[1] + reproduce.VIA_LIFT_M, abs=1e-12)
+    assert v["design"]["Pz"] == pytest.approx(mid[1] + VIA_LIFT_M, abs=1e-12)
     assert v["error_si"] < 1e-9 and summary["ok"]
     assert {"joint_states.json", "joint_trajectory.json", "snapshots.png", "profile.png"} <= set(summary["files"])
     # the figures its report section shows, no others (the joints figure and GIF are the straight line's only)
-    assert sorted(p.name for p in out.glob("*.png")) == sorted(f"{s}.png" for s in reproduce.VIA_FIGURES)
+    assert sorted(p.name for p in out.glob("*.png")) == sorted(f"{s}.png" for s in report_trajectory.VIA_FIGURES)
     assert not (out / "side_view.gif").exists() and all(f in summary["files"] or f == "summary.json"
                                                          for f in (p.name for p in out.iterdir()))
     assert blocks[0].text == "Trajectory through a via point" and "via point" in note
@@ -308,7 +312,7 @@ def fake_case(case, problem_path, solver_paths, seed, folder):
     """A stand-in worker (module level: the spawned processes import it): chatty results, no solving."""
     r = [types.SimpleNamespace(solver=Path(p).stem, status="optimal", wall_time_s=0.01 * i)
          for i, p in enumerate(solver_paths)]
-    return r, 0.1, "", None
+    return r, 0.1
 
 
 def test_parallel_cases_print_one_whole_line_each(tmp_path, capfd, monkeypatch):

@@ -4,7 +4,9 @@ The three cases (problems/paper-case1..3.yaml) with the solver profiles sga-pape
 ipopt and grid (solvers/*.yaml); one comparison report per case in OUT/case1..3, the case-3
 trajectory to its optimum in OUT/case3/trajectory, and OUT/index.md + index.html linking and
 summarizing them beside the paper's Tables 6-8, and the same trajectory through one via point
-(the line's midpoint lifted by VIA_LIFT_M: a curve of the paper's eq. 9) in OUT/case3/trajectory-via.
+(the line's midpoint lifted by study/trajectories.py's VIA_LIFT_M: a curve of the paper's eq. 9) in
+OUT/case3/trajectory-via. OUT/results.json holds what the index says beyond the cases' own
+results.json (``posture-opt render OUT/results.json --out DIR`` renders it all again, solving nothing).
 Cases run in parallel processes (--jobs N: this one and N - 1 workers, forked on Linux with the
 inputs loaded, one batch thread each), the costliest in the workers (split_jobs); the reports depend
 neither on the order nor on --jobs. Figures are PNG only unless ``--formats png,svg`` (posture_opt/plotting/save.py says
@@ -22,6 +24,7 @@ import sys
 import threading
 import time
 from contextlib import contextmanager
+from dataclasses import replace
 from pathlib import Path
 
 from ..errors import InputError
@@ -39,11 +42,6 @@ TRAJECTORY_CASE = "case3"
 # case 1 3.6 (solving 1.2, figures 1.8), case 2 3.2 (0.9, 1.8). Under --jobs 2, case 3 runs in the
 # (forked) worker while cases 1 and 2 follow each other in this process (split_jobs).
 COST_ORDER = ("case3", "case1", "case2")
-VIA_LIFT_M = 0.03  # the via point: the straight line's midpoint, Pz raised by this (0.05 m loses the arms' reach)
-# the via-point trajectory's figures, those its report section shows: not its joint-angle figure nor a
-# GIF (the straight trajectory's are beside it), which no report linked (1.2 s of CPU of reproduce)
-VIA_FIGURES = {"snapshots": "Side-view snapshots through the via point.",
-               "profile": "Speed and distance along the curve; the via point's time dashed."}
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -83,82 +81,73 @@ def inputs(root: Path):
 
 
 def run_case(case: str, problem, profiles, seed, folder: Path):
-    """Solve one case and write its report (and, for case 3, the trajectory) into folder.
+    """Solve one case, write its trajectories (case 3) and its report into folder.
 
-    Returns (results, wall time [s], trajectory note, statics): plain data, cheap to send back
-    from a worker process; the caller rebuilds the identical Comparison with build_comparison.
+    Returns (results, wall time [s]): plain data, cheap to send back from a worker process; the
+    index reads each case's Comparison back from its results.json (report/index.py).
     """
     from ..report.case import write_case_report
-    from ..report.tables import design_fmt
-    from ..report.trajectory import write_trajectory
     from ..study.run import run_comparison
 
     c = run_comparison(problem, profiles, seed)
-    extra, note = [], ""
     if case == TRAJECTORY_CASE:
-        if c.best is not None:
-            label = f"the optimum of `{c.best.solver}` (" + ", ".join(
-                f"{v.name} = {design_fmt(v, x)} {v.unit}" for v, x in zip(problem.design, c.best.design)) + ")"
-            extra, note = write_trajectory(problem, c.best.design, folder, label)
-            via_blocks, via_note = write_via_trajectory(problem, c.best.design, folder)
-            extra, note = extra + via_blocks, f"{note} {via_note}"
-        else:
-            note = "No trajectory: no solver found a feasible posture for case 3."
-    write_case_report(c, folder, extra)
-    return c.results, c.wall_time_s, note, c.statics
+        c = replace(c, trajectories=case_trajectories(problem, c.best, folder))
+    write_case_report(c, folder)
+    return c.results, c.wall_time_s
 
 
-def write_via_trajectory(problem, target_design, folder: Path) -> tuple[list, str]:
-    """The trajectory through one via point (the midpoint, lifted) into folder/trajectory-via; (blocks, note).
+def case_trajectories(problem, best, folder: Path) -> tuple[dict, ...]:
+    """The case-3 trajectories to the optimum ``best`` (a Result or None): planned (study/trajectories.py),
+    written into folder/trajectory and folder/trajectory-via (report/trajectory.py); their records.
+    Never raises: a failure is a record with its note, and no half-written folder stays."""
+    from ..report.tables import design_fmt
+    from ..study import trajectories as plan
 
-    Written by the trajectory package's own writers (its CSV, exports, summary, the VIA_FIGURES);
-    never raises (a failure becomes the note).
-    """
+    if best is None:
+        return (plan.failed("straight", "No trajectory: no solver found a feasible posture for case 3.", folder=False),)
+    target = best.design
+    label = f"the optimum of `{best.solver}` (" + ", ".join(
+        f"{v.name} = {design_fmt(v, x)} {v.unit}" for v, x in zip(problem.design, target)) + ")"
+    straight = _written("straight", folder, "Trajectory failed",
+                        lambda out: _straight(problem, target, label, out))
+    return straight, via_trajectory(problem, target, folder)
+
+
+def via_trajectory(problem, target, folder: Path) -> dict:
+    """The trajectory to ``target`` through the via point (study/trajectories.py), written into
+    folder/trajectory-via; its record (a failure's record on any failure)."""
+    return _written("via", folder, "Trajectory through a via point failed", lambda out: _via(problem, target, out))
+
+
+def _straight(problem, target, label, out):
+    from ..report.trajectory import write_straight
+    from ..study import trajectories as plan
+
+    traj = plan.straight(problem, target)
+    return plan.record("straight", problem, traj, write_straight(out, problem, traj, target), target_label=label)
+
+
+def _via(problem, target, out):
+    from ..report.trajectory import write_via
+    from ..study import trajectories as plan
+
+    via = plan.via_point(problem, target)
+    traj = plan.through_via(problem, target, via)
+    return plan.record("via", problem, traj, write_via(out, problem, traj, target), via=via)
+
+
+def _written(kind: str, folder: Path, what: str, write) -> dict:
+    """write(out) for the kind's folder, or on any failure the failure's record (the folder removed)."""
     import shutil
 
-    import numpy as np
+    from ..study import trajectories as plan
 
-    from ..report.doc import Figure, Heading, Para
-    from ..report.trajectory_files import write_outputs
-    from ..trajectory.plan import plan_trajectory
-    from ..trajectory.profiles import DEFAULT_DT_S, make_profile
-
-    start = problem.initial_design
-    via = 0.5 * (start + target_design)
-    names = [v.name for v in problem.design]
-    if "Pz" in names:
-        via[names.index("Pz")] += VIA_LIFT_M
-    via = np.clip(via, problem.lower, problem.upper)  # a via point within the design bounds, as --via checks
-    out = Path(folder) / "trajectory-via"
-    heading = Heading("Trajectory through a via point")
+    out = Path(folder) / plan.FOLDERS[kind]
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        traj = plan_trajectory(problem, target_design, make_profile("trapezoid"), DEFAULT_DT_S, start_design=start,
-                               via=[via])
-        # of the figures only those the report shows (VIA_FIGURES)
-        write_outputs(out, problem, traj, start, target_design, stems=tuple(VIA_FIGURES), gif=False)
-    except Exception as exc:  # reported, never a lost report
+        return write(out)
+    except Exception as exc:  # reported in the report, never a lost report
         shutil.rmtree(out, ignore_errors=True)
-        note = f"Trajectory through a via point failed: {type(exc).__name__}: {exc}"
-        return [heading, Para(note)], note
-    k = traj.via_steps[0]
-    where = ", ".join(f"{v.name} = {v.to_file_units(x):.4g} {v.unit}" for v, x in zip(problem.design, via))
-    bad = sum(1 for s in traj.status if s != "ok")
-    jump = float(traj.path.rate_jumps()[0] * traj.ds_dt[k])
-    text = (f"The same motion through one via point, the straight line's midpoint lifted by {VIA_LIFT_M:g} m "
-            f"({where}): the cubic spline through start, via point and target (one parabola), timed by its arc "
-            f"length (the paper's eq. 9), path length {traj.path_length_m:.4f} m; the via point is passed at "
-            f"t = {traj.t_s[k]:.3f} s (off by {float(abs(traj.design[k] - via).max()):.1e}, velocity jump "
-            f"{jump:.1e}); " + (f"**{bad} step{'s' if bad > 1 else ''} not ok** (marked in the CSV)." if bad
-                                else "every step reachable within the torque limits.")
-            + " Files: [trajectory.csv](trajectory-via/trajectory.csv), joint states for ROS tools "
-              "([joint_states.json](trajectory-via/joint_states.json), "
-              "[joint_trajectory.json](trajectory-via/joint_trajectory.json)).")
-    blocks = [heading, Para(text)] + [Figure(f"trajectory-via/{stem}", caption) for stem, caption in VIA_FIGURES.items()
-                                      if (out / f"{stem}.png").is_file()]  # the figures written
-    note = (f"A second case-3 trajectory passes one via point ({where}) at t = {traj.t_s[k]:.2f} s "
-            f"({'all steps ok' if not bad else f'{bad} steps not ok'}).")
-    return blocks, note
+        return plan.failed(kind, f"{what}: {type(exc).__name__}: {exc}")
 
 
 def _case_line(case: str, results, wall_s: float, n_done: int, n_all: int) -> str:
@@ -175,7 +164,7 @@ class _CaseProgress:
         self._lock = threading.Lock()  # the pool's result thread and this process's own case
 
     def __call__(self, case: str, done) -> None:
-        results, wall, _, _ = done
+        results, wall = done
         with self._lock:
             self.n_done += 1
             sys.stderr.write(_case_line(case, results, wall, self.n_done, self.n_all) + "\n")
@@ -289,8 +278,7 @@ def one_thread_each(jobs: int):
 def run(args) -> int:
     from ..report.atomic import atomic_dir, prepare_stage
     from ..report.case import terminal_table
-    from ..study.comparison import build_comparison
-    from ..report.index import write_index
+    from ..report.index import index_results, write_index
     from ..report.statics_section import terminal_text as statics_text
 
     t0 = time.perf_counter()
@@ -305,12 +293,13 @@ def run(args) -> int:
         stage = prepare_stage(args.out)  # an unwritable OUT fails here, before any solving
         with formats, atomic_dir(args.out, stage) as folder:
             done = run_all(jobs_in, args.seed, folder, jobs)
-            cases = [(case, build_comparison(problem, results, args.seed, wall, statics))
-                     for (case, problem, _, _), (results, wall, _, statics) in zip(jobs_in, done)]
-            traj_note = " ".join(note for _, _, note, _ in done if note)
-            write_index(folder, cases, time.perf_counter() - t0, args.seed, traj_note, jobs)
+            cases = [(case, read_case(folder / case, problem)) for case, problem, _, _ in jobs_in]
+            timings = {"wall_time_s": time.perf_counter() - t0, "processes": jobs,
+                       "cases": {case: {"solvers_wall_time_s": wall} for (case, *_), (_, wall) in zip(jobs_in, done)}}
+            write_index(folder, index_results(args.seed, [case for case, *_ in jobs_in], args.out), cases, timings)
     wall = time.perf_counter() - t0
-    for case, c in cases:
+    for (case, c), (results, _) in zip(cases, done):
+        c = replace(c, results=tuple(results))  # the solves' own Results: the terminal table shows their times
         print(f"\n{case}: {c.problem.name}, {c.problem.objective.sense} {c.problem.objective.name}, "
               f"F initial {c.F_initial:.6f}" + (f", paper's GA {c.paper.F_paper:.6f}" if c.paper and c.paper.F_paper
                                                is not None else ""))
@@ -318,3 +307,12 @@ def run(args) -> int:
         print(statics_text(c))
     print(f"\nreproduce: {len(cases)} cases in {wall:.1f} s ({jobs} processes); index in {args.out}/index.html")
     return 0 if all(c.best is not None for _, c in cases) else 3
+
+
+def read_case(folder: Path, problem):
+    """A case's Comparison from the results.json it wrote (study/results_file.py)."""
+    import json
+
+    from ..study.results_file import comparison_from_json
+
+    return comparison_from_json(json.loads((Path(folder) / "results.json").read_text(encoding="utf-8")), problem)

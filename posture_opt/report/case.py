@@ -7,9 +7,12 @@
 Every report opens with the answer in words (answer.py) beside ONE figure overlaying the initial,
 the paper's and the optimal postures; the tables follow.
 
-``write_case_report`` writes into a folder as it is (the caller makes it atomic, see atomic.py). It
-renders the Comparison it is given (``posture_opt.study.run`` solves and computes the statics) and
-names the paper (its figures, its tables) only for a problem with a ``reference`` block.
+``write_case_report(c, folder)`` writes the results.json of a Comparison that ``study/`` solved and
+analysed (study/results_file.py), then renders the report from that file's content alone (the
+Comparison rebuilt from it: ``comparison_from_json``), so that ``render_from_results`` (render.py)
+rewrites the same bytes from a committed results.json without solving anything. The folder is
+written as it is (the caller makes it atomic, see atomic.py). The paper (its figures, its tables)
+is named only for a problem with a ``reference`` block.
 """
 
 from __future__ import annotations
@@ -20,13 +23,14 @@ from pathlib import Path
 import numpy as np
 
 from ..model.objectives import METRIC_NAMES
+from ..study.comparison import Comparison, is_certified
+from ..study.paper import PRINTED_DECIMALS, metric_differs, source_of, verdict
+from ..study.push_rows import initial_label
+from ..study.results_file import comparison_from_json, results_json, results_text, split_times
 from . import case_figures as figs
-from . import html, markdown, statics_section, tables
-from . import push_section as push_mod
+from . import html, landscape_figures, markdown, statics_section, tables
 from .answer import answer_blocks
-from ..study.comparison import Comparison, comparison_json, display_path, is_certified, split_timings
 from .doc import Answer, Bullets, Document, Figure, Heading, Para
-from .paper import PRINTED_DECIMALS, metric_differs, source_of, verdict
 from .text import format_table
 
 SECTION_TITLES = ("Problem", "Software", "Summary", "Optimality gap", "Against the paper", "Statics",
@@ -49,7 +53,7 @@ def _wrenches(c: Comparison) -> list | None:
 def overview_block(c: Comparison, folder) -> Figure:
     """The report's first figure: initial, the paper's and the optimal postures in ONE side view."""
     statics_obj = bool(c.problem.push_objective)
-    init = push_mod.initial_label(c) if statics_obj else "initial posture (A)"
+    init = initial_label(c) if statics_obj else "initial posture (A)"
     f, said = figs.overview_figure(c, _wrenches(c), init)
     figs.save(f, folder, "figures/posture")
     forces = (" The arrows are the contact wrenches of its largest push, solved from equilibrium (at half the fixed "
@@ -58,9 +62,8 @@ def overview_block(c: Comparison, folder) -> Figure:
                   "dashed; the circle is the COG." + forces)
 
 
-def make_figures(c: Comparison, folder, sl=None) -> list[Figure]:
-    """Draw and save every figure but the overview; returns the Figure blocks in report order. sl: the
-    landscape slices (figures.slices), computed here when not given."""
+def make_figures(c: Comparison, folder) -> list[Figure]:
+    """Draw and save every figure but the overview; returns the Figure blocks in report order."""
     blocks = []
     statics_obj = bool(c.problem.push_objective)
     cited = source_of(c.problem) is not None
@@ -87,17 +90,25 @@ def make_figures(c: Comparison, folder, sl=None) -> list[Figure]:
                              "every GA profile on one axis: best of each generation (solid) and mean of its feasible "
                              "individuals (dotted), the optimum F* as a dashed line; below, the share of each "
                              "generation that is feasible."))
-    sl = figs.slices(c) if sl is None else sl
-    f = figs.landscape_1d_figure(c, sl)
+    return blocks + landscape_blocks(c, folder)
+
+
+def landscape_blocks(c: Comparison, folder) -> list[Figure]:
+    """The landscape figures of c.landscape (study/landscape.py), saved; their Figure blocks."""
+    if c.landscape is None:
+        return [Para("The landscape was not computed.")]
+    statics_obj = bool(c.problem.push_objective)
+    blocks = []
+    f = landscape_figures.landscape_1d_figure(c, landscape_figures.landscape_slices(c))
     figs.save(f, folder, "figures/landscape_1d")
-    n1, n2 = figs.landscape_resolution(c.problem)
+    n1, n2 = c.landscape["points_per_slice"], c.landscape["points_per_axis"]
     cost = (f" One linear program per point (the largest push), so the slices are coarser: {n1} points over each "
             "bound and as many in each zoom." if statics_obj else "")
     blocks.append(Figure("figures/landscape_1d", "The objective along each design variable through the optimum "
                          "(the others held there); grey: infeasible (IK fails or a torque over its limit)." + cost))
-    pair = figs.important_pair(sl)
-    if pair is not None:
-        f = figs.landscape_2d_figure(c, pair, n2)
+    f = landscape_figures.landscape_2d_figure(c)
+    if f is not None:
+        pair = c.landscape["pair"]
         figs.save(f, folder, "figures/landscape_2d")
         names = " and ".join(c.problem.design[k].name for k in pair)
         cost = f" A coarse {n2} x {n2} grid: one linear program per point." if statics_obj else ""
@@ -119,7 +130,7 @@ def _problem_blocks(c: Comparison) -> list:
                  "constraints: " + ", ".join({"torque_limits": "|τ_i| ≤ τmax_i for every joint",
                                               "ik_exists": "the IK has a solution (every contact reached)"}.get(k, k)
                                              for k in p.constraints),
-                 f"problem file `{display_path(p.path)}`; seed {c.seed}")),
+                 f"problem file `{c.problem_file}`; seed {c.seed}")),
         tables.contacts_table(p),
         tables.design_table(p),
     ]
@@ -242,7 +253,7 @@ def build_document(c: Comparison, figure_blocks, extra_blocks=(), statics=None, 
     statics: a statics_section.StaticsSection (its blocks after "Against the paper")."""
     p = c.problem
     doc = Document(f"Solver comparison: {p.name}")
-    os_ = (statics.comparison_json or {}).get("optimum_set") if statics is not None else None
+    os_ = (c.statics or {}).get("optimum_set")
     doc.add(Answer(tuple(answer_blocks(c, os_)), overview))
     doc.add(*_problem_blocks(c), *_software_blocks(c))
     doc.add(Heading("Summary"), tables.summary_table(c))
@@ -256,54 +267,41 @@ def build_document(c: Comparison, figure_blocks, extra_blocks=(), statics=None, 
     return doc
 
 
-TIMINGS = "timings.json"  # wall times, apart from the committed report files (see comparison.split_timings)
+TIMINGS = "timings.json"  # wall times, apart from the committed report files (study/results_file.split_times)
 
 
-def split_times(js) -> tuple:
-    """comparison.split_timings, and every other number under a key ending in ``_time_s`` (the IPOPT
-    start sample's draw, evaluation and side times: wall times too) moved to the timings as well."""
-    results, timings = split_timings(js)
-
-    def strip(x, path):
-        if isinstance(x, dict):
-            out = {}
-            for k, v in x.items():
-                if k.endswith("_time_s") and (v is None or isinstance(v, (int, float))):
-                    timings[f"{path}/{k}"] = v
-                else:
-                    out[k] = strip(v, f"{path}/{k}")
-            return out
-        if isinstance(x, list):
-            return [strip(v, f"{path}/{i}") for i, v in enumerate(x)]
-        return x
-
-    return strip(results, ""), timings
+def write_case_report(c: Comparison, folder) -> dict:
+    """Write results.json, report.md, report.html, the figures and timings.json into folder; returns
+    the paths. The report is rendered from results.json's content (render_case), every wall time in
+    timings.json alone, so a re-run rewrites the other files byte for byte unless an answer changed."""
+    js, timings = split_times(results_json(c))
+    paths = render_case(comparison_from_json(js, c.problem), js, folder)
+    paths["timings"] = Path(folder) / TIMINGS
+    paths["timings"].write_text(json.dumps(timings, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    return paths
 
 
-def write_case_report(c: Comparison, folder, extra_blocks=()) -> dict:
-    """Write report.md, report.html, results.json, timings.json and the figures into folder; returns the paths.
+def render_case(c: Comparison, js: dict, folder) -> dict:
+    """results.json (= js), report.md, report.html and the figures of c (``comparison_from_json(js)``)
+    into folder; returns the paths. Draws and writes only: every number comes from c."""
+    from . import trajectory
 
-    Every wall time goes to timings.json alone, so a re-run rewrites the other files byte for byte
-    unless an answer changed."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    sl = figs.slices(c)
     overview = overview_block(c, folder)
-    fig_blocks = make_figures(c, folder, sl)
-    stat = statics_section.section(c, c.statics, folder, sl)
+    fig_blocks = make_figures(c, folder)
+    stat = statics_section.section(c, folder)
+    extra_blocks = tuple(trajectory.blocks(c.problem, c.trajectories))
     if len(getattr(c.problem, "objectives", ())) > 1:  # a Pareto problem: its fronts (pareto.py)
         from . import pareto
 
         extra_blocks = (*pareto.blocks(c, folder), *extra_blocks)
     doc = build_document(c, fig_blocks, extra_blocks, stat, overview)
     doc.blocks = figs.as_written(doc.blocks, folder)  # an SVG link only where an SVG was written
-    paths = {"md": folder / "report.md", "html": folder / "report.html", "json": folder / "results.json",
-             "timings": folder / TIMINGS}
+    paths = {"md": folder / "report.md", "html": folder / "report.html", "json": folder / "results.json"}
     paths["md"].write_text(markdown.render(doc), encoding="utf-8")
     paths["html"].write_text(html.render(doc, folder), encoding="utf-8")
-    results, timings = split_times(comparison_json(c, stat.comparison_json))
-    paths["json"].write_text(json.dumps(results, indent=2, allow_nan=False) + "\n", encoding="utf-8")
-    paths["timings"].write_text(json.dumps(timings, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    paths["json"].write_text(results_text(js) + "\n", encoding="utf-8")
     return paths
 
 

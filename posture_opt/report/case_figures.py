@@ -7,10 +7,10 @@ formats in force hold it: ``posture_opt.plotting.save.figure_formats``).
   with the limit at 100 % (Figs. 8b-10b);
 - convergence: each GA's best and mean objective of the feasible individuals per generation
   (Result.history), the number feasible on a twin axis, the certified optimum F* as a line;
-- landscape: the objective along each design variable through the optimum (1-D slices), and a
-  contour over the two variables along which F varies most, others held at the optimum, with
-  infeasible designs (IK fails or a torque over its limit) masked; all from
-  ``problem.evaluate_batch``.
+- landscape: landscape_figures.py.
+
+Every number drawn comes from the Comparison (its Results, statics and analyses, computed in
+study/); a posture is drawn from its pose and joint angles through the problem's FK Functions.
 """
 
 from __future__ import annotations
@@ -21,22 +21,14 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.patches import Patch
-from matplotlib.ticker import MaxNLocator
 
 from ..plotting.save import save_figure
 from ..plotting.side_view import FORCE_SCALE_M_PER_N, add_legend, draw_posture
 from . import numbers
 from ..study.comparison import Comparison, ratio_pct
-from .paper import units
-from .styles import INFEASIBLE_COLOR, INITIAL_COLOR, solver_color
+from ..study.paper import paper_design, table_label, units
+from .styles import INITIAL_COLOR, solver_color
 
-N_SLICE = 241  # points per 1-D slice
-N_CONTOUR = 101  # points per axis of the 2-D contour
-# a statics objective costs one linear program per point (~5 ms): coarser landscapes
-N_SLICE_STATICS = 61
-N_CONTOUR_STATICS = 31
-ZOOM_SHARE = 0.05  # the zoomed 1-D slices span the optimum +- this share of each variable's range
 STATICS_FORCE_SCALE = 0.5  # solved wrenches (one sole may carry ~450 N): shorter arrows than the fixed forces
 
 
@@ -60,17 +52,13 @@ def as_written(blocks, folder) -> list:
     return [fix(b) for b in blocks]
 
 
-def _flabel(problem) -> str:
+def axis_label(problem) -> str:
+    """The objective's axis label: 'F = name [unit]'."""
     u = units(problem)
     return f"F = {problem.objective.name}" + (f" [{u}]" if u else "")
 
 
 # ---- postures --------------------------------------------------------------------------------
-def landscape_resolution(problem) -> tuple[int, int]:
-    """(points per 1-D slice, points per axis of the 2-D contour) for this problem's objective."""
-    return (N_SLICE_STATICS, N_CONTOUR_STATICS) if problem.statics_objective else (N_SLICE, N_CONTOUR)
-
-
 def posture_figure(c: Comparison, wrenches=None) -> Figure:
     """wrenches: per result, (6, n_contacts) forces to draw instead of the problem's fixed ones (or None)."""
     p = c.problem
@@ -108,16 +96,6 @@ def _same(problem, a, b) -> bool:
                for v, x, y in zip(problem.design, a, b))
 
 
-def paper_design(problem) -> tuple[np.ndarray | None, dict]:
-    """(the reference block's design in SI when it gives every design variable, else None; the
-    design values it gives, file units)."""
-    ref = getattr(problem, "reference", None)
-    given = dict(getattr(ref, "design", None) or {})
-    if given and all(v.report_name in given for v in problem.design):
-        return np.array([v.from_file_units(float(given[v.report_name])) for v in problem.design]), given
-    return None, given
-
-
 def overview_figure(c: Comparison, wrenches=None, initial_label: str = "initial posture") -> tuple[Figure, list[str]]:
     """ONE side view: the initial posture, the paper's (where its reference block gives a design: the
     whole posture, or only its trunk lean when it prints only Ry) and the optimal postures (F*, bold,
@@ -134,13 +112,12 @@ def overview_figure(c: Comparison, wrenches=None, initial_label: str = "initial 
     lean = None
     d_paper, given = paper_design(p)
     src = getattr(getattr(p, "reference", None), "source", None)
-    paper_label = f"the paper's posture ({table_name(src)})" if src else "the reference posture"
-    if d_paper is not None:
-        ev = p.evaluate(d_paper)
-        if np.all(np.isfinite(np.asarray(ev["q"], float))):
-            postures.append(dict(label=paper_label, pose=p.pose_of(d_paper), q=np.asarray(ev["q"], float).ravel(),
-                                 color="C3", lw=1.8))
-            said.append(f"{paper_label} (red)")
+    paper_label = f"the paper's posture ({table_label(src)})" if src else "the reference posture"
+    ref = c.reference_posture  # study/paper.py: the posture of a whole reference design, where the IK reaches it
+    if ref is not None:
+        postures.append(dict(label=paper_label, pose=p.pose_of(np.array(ref["design_si"], float)),
+                             q=np.array(ref["q_rad"], float), color="C3", lw=1.8))
+        said.append(f"{paper_label} (red)")
     b = c.best
     if b is not None and b.design is not None and b.q is not None:
         sc = STATICS_FORCE_SCALE if id(b) in W_of else 1.0
@@ -168,12 +145,6 @@ def overview_figure(c: Comparison, wrenches=None, initial_label: str = "initial 
                         "optimum's COG (its figure gives only that angle, so its whole posture cannot be drawn)")
     fig = figure_overlay(p, postures, f"{p.name}: side view (x-z)", lean=lean, figsize=(6.6, 5.4))
     return fig, said
-
-
-def table_name(source: str) -> str:
-    from .paper import table_label
-
-    return table_label(source)
 
 
 def _design_text(problem, design) -> list[str]:
@@ -248,7 +219,7 @@ def convergence_figure(c: Comparison) -> Figure | None:
         what = "certified optimum F*" if c.best_certified else f"{c.best_label} F*"
         ax.axhline(c.F_best, color="k", ls="--", lw=1.0, label=f"{what} = {numbers.sig(c.F_best, 7)}")
     _convergence_ylim(ax, np.concatenate(bests), np.concatenate(means), c.F_best, c.F_initial)
-    ax.set_ylabel(_flabel(p))
+    ax.set_ylabel(axis_label(p))
     ax.grid(True, lw=0.3, alpha=0.5)
     ax.ticklabel_format(axis="y", useOffset=False)
     ax.legend(fontsize=7, loc="lower right" if p.objective.sense == "maximize" else "upper right", framealpha=0.9)
@@ -279,166 +250,3 @@ def _convergence_ylim(ax, best, mean, F_star, F_init):
     lo, hi = min(vals), max(vals)
     pad = 0.08 * (hi - lo) if hi > lo else max(abs(hi) * 0.01, 1e-6)
     ax.set_ylim(lo - pad, hi + pad)
-
-
-# ---- landscape -------------------------------------------------------------------------------
-def landscape_center(c: Comparison) -> np.ndarray:
-    b = c.best
-    return np.array(b.design, float) if b is not None and b.design is not None else c.problem.initial_design.copy()
-
-
-def _feasible_objective(problem, out) -> np.ndarray:
-    """F where feasible (the problem's one verdict, problem.violations(out).feasible), NaN elsewhere."""
-    F = np.asarray(out["objective"], float)[:, 0]
-    ok = problem.violations(out).feasible & np.isfinite(F)
-    return np.where(ok, F, np.nan)
-
-
-def slices(c: Comparison, n: int | None = None, zoom_share: float = ZOOM_SHARE) -> list[dict]:
-    """Per design variable k, through the centre x0 (the optimum) with the others held there:
-
-    ``grid``/``F`` over the whole bound [l_k, u_k] and ``zoom_grid``/``zoom_F`` over
-    x0_k +- zoom_share (u_k - l_k) clipped to the bounds, x0_k itself included in both (SI);
-    F is NaN where infeasible; ``span`` = the range of the feasible F over the whole bound.
-    """
-    p = c.problem
-    n = landscape_resolution(p)[0] if n is None else n
-    x0 = landscape_center(c)
-    out = []
-    for k, v in enumerate(p.design):
-        half = zoom_share * (v.upper - v.lower)
-        full = np.union1d(np.linspace(v.lower, v.upper, n), [x0[k]])
-        zoom = np.union1d(np.linspace(max(v.lower, x0[k] - half), min(v.upper, x0[k] + half), n), [x0[k]])
-        grid = np.concatenate([full, zoom])
-        D = np.repeat(x0[None, :], grid.size, axis=0)
-        D[:, k] = grid
-        F = _feasible_objective(p, p.evaluate_batch(D))
-        Ff, Fz = F[:full.size], F[full.size:]
-        span = float(np.nanmax(Ff) - np.nanmin(Ff)) if np.isfinite(Ff).any() else 0.0
-        out.append({"var": v, "k": k, "grid": full, "F": Ff, "zoom_grid": zoom, "zoom_F": Fz, "span": span})
-    return out
-
-
-def important_pair(sl: list[dict]) -> tuple[int, int] | None:
-    """The two variables along which F varies most (largest feasible range on the slices)."""
-    if len(sl) < 2:
-        return None
-    order = sorted(range(len(sl)), key=lambda i: -sl[i]["span"])
-    return tuple(sorted(order[:2]))
-
-
-def _shade_runs(ax, xs, bad):
-    """Grey spans over the runs of infeasible samples; run edges halfway to the next feasible sample."""
-    k, n, first = 0, len(xs), True
-    while k < n:
-        if not bad[k]:
-            k += 1
-            continue
-        m = k
-        while m + 1 < n and bad[m + 1]:
-            m += 1
-        lo = xs[0] if k == 0 else 0.5 * (xs[k - 1] + xs[k])
-        hi = xs[-1] if m == n - 1 else 0.5 * (xs[m] + xs[m + 1])
-        ax.axvspan(lo, hi, color=INFEASIBLE_COLOR, alpha=0.8, lw=0, label="infeasible" if first else None)
-        first = False
-        k = m + 1
-
-
-def _row_ylim(arrays):
-    """One y range for a row of slices (same objective units), padded; None without data."""
-    vals = np.concatenate([np.asarray(a, float).ravel() for a in arrays])
-    vals = vals[np.isfinite(vals)]
-    if not vals.size:
-        return None
-    lo, hi = float(vals.min()), float(vals.max())
-    pad = 0.06 * (hi - lo) if hi > lo else max(1e-3 * abs(hi), 1e-9)
-    return lo - pad, hi + pad
-
-
-def landscape_1d_figure(c: Comparison, sl: list[dict]) -> Figure:
-    """Top row: each slice over the whole bound; bottom row: zoomed around the optimum."""
-    p = c.problem
-    x0 = landscape_center(c)
-    F_star = c.F_best
-    fig = Figure(figsize=(4.3 * len(sl), 7.0), layout="constrained")
-    for row, (gkey, fkey) in enumerate((("grid", "F"), ("zoom_grid", "zoom_F"))):
-        ylim = _row_ylim([s[fkey] for s in sl] + [np.array([F_star if F_star is not None else np.nan])])
-        for i, s in enumerate(sl):
-            v = s["var"]
-            ax = fig.add_subplot(2, len(sl), row * len(sl) + i + 1)
-            xs = np.array([v.to_file_units(g) for g in s[gkey]])
-            F = s[fkey]
-            bad = ~np.isfinite(F)
-            _shade_runs(ax, xs, bad)
-            ax.plot(xs, F, color="tab:blue", lw=1.5, label="F along the slice")
-            ax.axvline(v.to_file_units(x0[s["k"]]), color="k", ls="--", lw=0.9)
-            if F_star is not None:
-                ax.plot(v.to_file_units(x0[s["k"]]), F_star, marker="*", ms=12, color="white", mec="k", ls="none",
-                        label="optimum F*", zorder=5, clip_on=False)
-            if row == 0:
-                ax.axvline(v.to_file_units(v.initial), color="0.45", ls=":", lw=1.2, label="initial")
-            if not np.isfinite(F).any():
-                ax.text(0.5, 0.5, "infeasible except at the optimum" if F_star is not None else "infeasible",
-                        transform=ax.transAxes, ha="center", va="center", fontsize=8,
-                        bbox=dict(fc="white", ec="0.6", boxstyle="round,pad=0.3"))
-            ax.set_xlabel(f"{v.name} [{v.unit}]")
-            ax.set_ylabel(_flabel(p) if i == 0 else "")
-            zoom = f" (zoom: ±{100 * ZOOM_SHARE:g} % of its range)" if row == 1 else " (whole bound)"
-            ax.set_title(f"along {v.name}{zoom}", fontsize=9)
-            ax.grid(True, lw=0.3, alpha=0.5)
-            ax.ticklabel_format(axis="y", useOffset=False)
-            ax.xaxis.set_major_locator(MaxNLocator(5))
-            ax.set_xlim(xs[0], xs[-1])
-            if ylim is not None:
-                ax.set_ylim(*ylim)
-            if i == 0 and row == 0:
-                ax.legend(fontsize=7, framealpha=0.9)
-    fig.suptitle(f"{p.name}: objective along each design variable through the optimum, the others held there",
-                 fontsize=11)
-    return fig
-
-
-def landscape_2d_figure(c: Comparison, pair: tuple[int, int], n: int | None = None) -> Figure:
-    p = c.problem
-    n = landscape_resolution(p)[1] if n is None else n
-    i, j = pair
-    vi, vj = p.design[i], p.design[j]
-    x0 = landscape_center(c)
-    gi, gj = np.linspace(vi.lower, vi.upper, n), np.linspace(vj.lower, vj.upper, n)
-    Gi, Gj = np.meshgrid(gi, gj)
-    D = np.repeat(x0[None, :], Gi.size, axis=0)
-    D[:, i], D[:, j] = Gi.ravel(), Gj.ravel()
-    F = _feasible_objective(p, p.evaluate_batch(D)).reshape(Gi.shape)
-    Xi = np.vectorize(vi.to_file_units)(Gi)
-    Xj = np.vectorize(vj.to_file_units)(Gj)
-    fig = Figure(figsize=(7.4, 5.6), layout="constrained")
-    ax = fig.add_subplot()
-    bad = ~np.isfinite(F)
-    if bad.any():
-        ax.contourf(Xi, Xj, bad.astype(float), levels=[0.5, 1.5], colors=[INFEASIBLE_COLOR], hatches=["//"])
-    if np.isfinite(F).any():
-        cs = ax.contourf(Xi, Xj, np.ma.masked_invalid(F), levels=20, cmap="viridis")
-        ax.contour(Xi, Xj, np.ma.masked_invalid(F), levels=cs.levels[::2], colors="k", linewidths=0.35, alpha=0.6)
-        cb = fig.colorbar(cs, ax=ax)
-        cb.set_label(_flabel(p))
-    handles = [Patch(facecolor=INFEASIBLE_COLOR, hatch="//", label="infeasible (IK fails or torque over limit)")]
-    (h,) = ax.plot(vi.to_file_units(x0[i]), vj.to_file_units(x0[j]), marker="*", ms=16, color="white", mec="k",
-                   ls="none", label="optimum F*", clip_on=False, zorder=5)
-    handles.append(h)
-    (h,) = ax.plot(vi.to_file_units(vi.initial), vj.to_file_units(vj.initial), marker="o", ms=8, color="0.5", mec="k",
-                   ls="none", label="initial posture", clip_on=False, zorder=6)
-    handles.append(h)
-    markers = "sD^vP"
-    for k, r in enumerate(x for x in c.results if x.design is not None):
-        (h,) = ax.plot(vi.to_file_units(r.design[i]), vj.to_file_units(r.design[j]), marker=markers[k % len(markers)],
-                       ms=7, mfc="none", mec=solver_color(c, r), mew=1.6, ls="none", label=f"{r.solver}", clip_on=False,
-                       zorder=8)
-        handles.append(h)
-    others = [v.name for m, v in enumerate(p.design) if m not in pair]
-    held = f", {', '.join(others)} held at the optimum" if others else ""
-    ax.set_xlabel(f"{vi.name} [{vi.unit}]")
-    ax.set_ylabel(f"{vj.name} [{vj.unit}]")
-    ax.set_title(f"{p.name}: objective over ({vi.name}, {vj.name}){held}\n(solver answers projected onto this plane)",
-                 fontsize=9)
-    ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, framealpha=0.9)
-    return fig

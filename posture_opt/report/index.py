@@ -1,6 +1,11 @@
 """The index of ``posture-opt reproduce``: each case's answer in words beside one side view of
 the three optima first, then the three case reports linked and summarized beside the paper's
-Tables 6-8 (index.md and a self-contained index.html; wall times in timings.json)."""
+Tables 6-8 (index.md and a self-contained index.html; wall times in timings.json).
+
+Rendered from the cases' Comparisons (rebuilt from their results.json) and the index's own
+results.json (``index_results``: the seed, the case folders, and the numbers of the committed
+push-max report beside it, read when reproduce ran), so that render.py rewrites the same bytes.
+"""
 
 from __future__ import annotations
 
@@ -11,10 +16,12 @@ from ..model.objectives import METRIC_NAMES
 from . import html, markdown, tables
 from ..study.comparison import Comparison
 from .answer import case_line
+from ..study.paper import PRINTED_DECIMALS, units
+from ..study.results_file import results_text
 from .case import TIMINGS
 from .doc import Answer, Bullets, Document, Figure, Heading, Para, Table
-from .paper import PRINTED_DECIMALS, units
 from .push_section import short_name
+from .trajectory import notes as trajectory_notes
 
 DASH = tables.DASH
 
@@ -115,27 +122,45 @@ PUSH_MAX_COMMAND = ("posture-opt compare problems/push-max.yaml --solver solvers
                     "--solver solvers/grid-coarse.yaml --solver solvers/ga-tuned.yaml --out reports/push-max")
 
 
-def push_max_blocks(folder) -> list:
-    """The committed push-max report beside this folder (``../push-max``): linked and summarized
-    from its results.json when present; how to regenerate it either way."""
+INDEX_KIND = "reproduce index"  # results.json's "index" key: this file, not a case's
+
+
+def push_max_summary(folder) -> dict | None:
+    """The numbers the index says of the committed push-max report beside ``folder``
+    (``../push-max/results.json``): its optimum and the push at the paper's postures; None when absent."""
     here = Path(folder).parent / "push-max"
-    how = (f"It is a committed extra, not part of `reproduce` (which keeps to the paper's three cases); regenerate "
-           f"it from the repository root with `{PUSH_MAX_COMMAND}`.")
     try:
         js = json.loads((here / "results.json").read_text(encoding="utf-8"))
         rows = js["comparison"]["statics"]["push_table"]
         F = js["comparison"]["best_value"]
+        paper = [{k: r[k] for k in ("posture", "largest_push_N", "more_N", "more_pct")} for r in rows
+                 if r["kind"] in ("initial", "case") and r["largest_push_N"] is not None]
     except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return {"results_file": "../push-max/results.json", "best_value": F, "postures": paper}
+
+
+def index_results(seed, case_names, folder) -> dict:
+    """The index's results.json: the seed, the case folders (each with its results.json) and
+    ``push_max`` (push_max_summary; None when that report is not beside the folder)."""
+    return {"index": INDEX_KIND, "seed": seed, "cases": list(case_names), "push_max": push_max_summary(folder)}
+
+
+def push_max_blocks(pm: dict | None) -> list:
+    """The committed push-max report: linked and summarized from its numbers (push_max_summary)
+    when present; how to regenerate it either way."""
+    how = (f"It is a committed extra, not part of `reproduce` (which keeps to the paper's three cases); regenerate "
+           f"it from the repository root with `{PUSH_MAX_COMMAND}`.")
+    if pm is None:
         return [Heading("Extra: the largest push (push-max)"),
                 Para("The push-max report (issue 6: the posture that pushes hardest, contact forces from "
                      "equilibrium) is not beside this folder. " + how)]
-    paper = [r for r in rows if r["kind"] in ("initial", "case") and r["largest_push_N"] is not None]
     more = "; ".join(f"{short_name(r['posture'])} {r['largest_push_N']:.2f} N "
-                     f"(+{r['more_N']:.2f} N, +{r['more_pct']:.1f} %)" for r in paper)
+                     f"(+{r['more_N']:.2f} N, +{r['more_pct']:.1f} %)" for r in pm["postures"])
     return [Heading("Extra: the largest push (push-max)"),
             Para(f"[push-max](../push-max/report.md) maximizes the push itself, the contact forces solved from "
-                 f"whole-body statics at every posture: its optimum holds {F:.2f} N, more than the paper's postures: "
-                 f"{more}. " + how)]
+                 f"whole-body statics at every posture: its optimum holds {pm['best_value']:.2f} N, more than the "
+                 f"paper's postures: {more}. " + how)]
 
 
 def index_answer(cases, folder) -> Answer:
@@ -203,21 +228,27 @@ def build_index(cases, seed, trajectory_note: str = "", trajectory_blocks=(), ex
     return doc
 
 
-def write_index(folder, cases, wall_time_s: float, seed, trajectory_note: str = "", jobs: int = 1) -> dict:
-    """index.md, index.html and timings.json (the total wall time, the processes and each case's solver
-    time); the case-3 trajectory's snapshot figure embedded when it was written."""
-    folder = Path(folder)
-    snap = "case3/trajectory/snapshots"
-    blocks = [Figure(snap, "Case 3: side-view snapshots from the initial posture to the optimum (the paper's Fig. 11).")
-              ] if (folder / f"{snap}.png").exists() else []
-    doc = build_index(cases, seed, trajectory_note, blocks, push_max_blocks(folder), index_answer(cases, folder))
+def write_index(folder, index_js: dict, cases, timings: dict | None = None) -> dict:
+    """index.md, index.html and results.json (= index_js) into folder, from the cases [(folder name,
+    Comparison)] and index_js (index_results); timings.json too when ``timings`` is given (the total
+    wall time, the processes and each case's solver time: reproduce). The case-3 trajectory's
+    snapshot figure is embedded where its record lists it."""
     from .case_figures import as_written
 
+    folder = Path(folder)
+    snap = "case3/trajectory/snapshots"
+    traj = next((r for name, c in cases if name == "case3" for r in c.trajectories if r["kind"] == "straight"), None)
+    blocks = [Figure(snap, "Case 3: side-view snapshots from the initial posture to the optimum (the paper's Fig. 11).")
+              ] if traj is not None and traj["ok"] and "snapshots.png" in traj["files"] else []
+    note = " ".join(n for n in (trajectory_notes(c.problem, c.trajectories) for _, c in cases) if n)
+    doc = build_index(cases, index_js["seed"], note, blocks, push_max_blocks(index_js["push_max"]),
+                      index_answer(cases, folder))
     doc.blocks = as_written(doc.blocks, folder)  # an SVG link only where an SVG was written
-    paths = {"md": folder / "index.md", "html": folder / "index.html", "timings": folder / TIMINGS}
+    paths = {"md": folder / "index.md", "html": folder / "index.html", "json": folder / "results.json"}
     paths["md"].write_text(markdown.render(doc), encoding="utf-8")
     paths["html"].write_text(html.render(doc, folder), encoding="utf-8")
-    timings = {"wall_time_s": wall_time_s, "processes": jobs,
-               "cases": {name: {"solvers_wall_time_s": c.wall_time_s} for name, c in cases}}
-    paths["timings"].write_text(json.dumps(timings, indent=2) + "\n", encoding="utf-8")
+    paths["json"].write_text(results_text(index_js) + "\n", encoding="utf-8")
+    if timings is not None:
+        paths["timings"] = folder / TIMINGS
+        paths["timings"].write_text(json.dumps(timings, indent=2) + "\n", encoding="utf-8")
     return paths

@@ -1,17 +1,8 @@
-"""The Pareto section of a comparison of a problem with ``objectives:`` (render only: no solving).
+"""The Pareto section of a comparison of a problem with ``objectives:`` (render only).
 
-Fronts are read off the Results' ``extra["front"]`` (backends/nsga2.py, ipopt_eps.py: points with
-their k objective values, recomputed by the shared Functions); the single-objective optima off the
-epsilon-constraint Result's ``extra["anchors"]`` (IPOPT's multi-start on the primary, and on the
-problem file with the second kind as its one objective).
-
-Hypervolume (2-D). With every objective turned maximized, g_j = s_j F_j, and the reference point
-r = the worst g_j over all points of all fronts shown, the hypervolume of a front P is the area
-of { y : r <= y <= g for some g in P }: with the points sorted by g_1 descending,
-
-    HV = sum_i (g_1,i - r_1) * max(0, g_2,i - max(r_2, g_2 of the points before i))
-
-in the product of the two objectives' units.
+Its numbers: the fronts in the Results' ``extra["front"]``, the single-objective optima in
+``extra["anchors"]``, and ``Comparison.pareto`` (study/pareto.py: the reference point, each front's
+hypervolume, the postures drawn, evaluated there).
 """
 
 from __future__ import annotations
@@ -20,11 +11,11 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..statics import tradeoff as push_tradeoff
+from ..study.pareto import anchors, fronts, signs
 from .doc import Figure as FigureBlock
 from .doc import Heading, Para, Table
 from .case_figures import save
 
-PARETO_BACKENDS = ("nsga2", "ipopt_eps")
 TRADEOFF_TEXT = ("What is traded (posture_opt/push_tradeoff.py): a point is a posture θ holding a push P between 0 and "
                  "its largest push F*(θ); objective 1 is P [N], objective 2 is {o2} of the contact wrenches that "
                  "optimize it among those balancing the weight and the push P (friction, CoP, torsion and the torque "
@@ -33,48 +24,6 @@ TRADEOFF_TEXT = ("What is traded (posture_opt/push_tradeoff.py): a point is a po
                  "each point recomputed by the LP at its push. A posture alone (the summary above, the single-"
                  "objective solvers) is taken at its largest push.")
 MARKERS = {"nsga2": "o", "ipopt_eps": "s"}
-
-
-def fronts(c) -> list[tuple]:
-    """(result, F (m, k)) of every result with a front."""
-    out = []
-    for r in c.results:
-        front = (r.extra or {}).get("front")
-        if front:
-            out.append((r, np.array([p["objectives"] for p in front], float)))
-    return out
-
-
-def signs(problem) -> np.ndarray:
-    return np.array([1.0 if o.sense == "maximize" else -1.0 for o in problem.objectives])
-
-
-def reference_point(problem, Fs) -> np.ndarray:
-    """r in objective units: the worst value of each objective over all the fronts' points."""
-    s = signs(problem)
-    G = np.vstack([F * s for F in Fs])
-    return G.min(axis=0) * s
-
-
-def hypervolume(problem, F, ref) -> float:
-    """The 2-D hypervolume of points F (m, 2) against ref (2,), both in objective units (module docstring)."""
-    s = signs(problem)[:2]
-    G, r = np.asarray(F, float)[:, :2] * s, np.asarray(ref, float)[:2] * s
-    G = G[np.argsort(-G[:, 0], kind="stable")]
-    area, top = 0.0, r[1]
-    for g1, g2 in G:
-        if g1 > r[0] and g2 > top:
-            area += (g1 - r[0]) * (g2 - top)
-            top = g2
-    return float(area)
-
-
-def anchors(c) -> dict | None:
-    for r in c.results:
-        a = (r.extra or {}).get("anchors")
-        if a:
-            return a
-    return None
 
 
 def _label(o) -> str:
@@ -103,21 +52,18 @@ def front_figure(c, fr, anc) -> Figure:
     return fig
 
 
-def posture_figure(c, r):
-    """A few points of front r drawn in one side view (first, middle, last in the primary)."""
+def posture_figure(c, r, drawn: dict):
+    """The points of front r that ``Comparison.pareto`` drew (first, middle, last) in one side view."""
     from ..plotting.side_view import figure_overlay
 
     p = c.problem
     front = r.extra["front"]
-    picks = sorted({0, len(front) // 2, len(front) - 1})
     postures = []
-    for k, i in enumerate(picks):
-        pt = front[i]
-        d = p.design_from_file_units([pt["design"][v.report_name] for v in p.design])
-        ev = p.evaluate(d)
-        vals = ", ".join(f"{o.name} {x:.6g}" for o, x in zip(p.objectives, pt["objectives"]))
-        postures.append({"label": f"point {i + 1}/{len(front)}: {vals}", "pose": ev["pose"], "q": ev["q"],
-                         "color": f"C{k}"})
+    for k, pt in enumerate(drawn["points"]):
+        i = pt["index"]
+        vals = ", ".join(f"{o.name} {x:.6g}" for o, x in zip(p.objectives, front[i]["objectives"]))
+        postures.append({"label": f"point {i + 1}/{len(front)}: {vals}", "pose": np.array(pt["pose"], float),
+                         "q": np.array(pt["q_rad"], float), "color": f"C{k}"})
     return figure_overlay(p, postures, f"Postures along the front of {r.solver}")
 
 
@@ -132,8 +78,7 @@ def blocks(c, folder) -> list:
                            "solvers/ipopt-eps.yaml).")]
     o1, o2 = p.objectives[0], p.objectives[1]
     anc = anchors(c)
-    ref = reference_point(p, [F for _, F in fr])
-    hv = [hypervolume(p, F, ref) for _, F in fr]
+    ref, hv = c.pareto["reference_point"], c.pareto["hypervolumes"]
     unit = f"{o1.unit}·{o2.unit}"
     if trade:
         out.append(Para(TRADEOFF_TEXT.format(o2=o2.name)))
@@ -145,10 +90,9 @@ def blocks(c, folder) -> list:
     rows = []
     for (r, F), h in zip(fr, hv):
         rows.append((r.solver, r.backend, str(len(F)), f"{F[:, 0].min():.6g} .. {F[:, 0].max():.6g}",
-                     f"{F[:, 1].min():.6g} .. {F[:, 1].max():.6g}", f"{h:.6g}", f"{h / max(hv):.4f}",
-                     f"{r.wall_time_s:.1f}"))
+                     f"{F[:, 1].min():.6g} .. {F[:, 1].max():.6g}", f"{h:.6g}", f"{h / max(hv):.4f}"))
     out.append(Table(("solver", "backend", "points", f"{o1.name} range", f"{o2.name} range",
-                      f"hypervolume [{unit}]", "share of the largest", "time [s]"), tuple(rows), "llrrrrrr",
+                      f"hypervolume [{unit}]", "share of the largest"), tuple(rows), "llrrrrr",
                      "The fronts"))
     if anc:
         A, B = anc["primary"]["objectives"], anc["second"]
@@ -165,8 +109,9 @@ def blocks(c, folder) -> list:
     save(f, folder, "figures/pareto_front")
     out.append(FigureBlock("figures/pareto_front", f"{o1.name} against {o2.name}: each solver's front, the primary's "
                            "single-objective optimum (star) and the second objective's (dotted line)."))
-    r_draw = next((r for r, _ in fr if r.backend == "ipopt_eps"), fr[0][0])
-    f = posture_figure(c, r_draw)
+    drawn = c.pareto["drawn"]
+    r_draw = next(r for r, _ in fr if r.solver == drawn["solver"])
+    f = posture_figure(c, r_draw, drawn)
     save(f, folder, "figures/pareto_postures")
     out.append(FigureBlock("figures/pareto_postures", f"Side view (x-z) of the first, middle and last points of "
                            f"`{r_draw.solver}`'s front (best {o1.name} first); right limbs solid, left dashed."))

@@ -11,11 +11,11 @@ JSON-ready:
                     report's own problem, or, for "push", the fixed-force file beside it),
                     push = statics_data.push_block (kind "push" only)
     cases           (push) the fixed-force cases' certified optima and their pushes (study.case_optima)
-    push_table      (push) push.push_rows
+    push_table      (push) study/push_rows.py's rows
+    optimum_set     (push) the shape of the optimum set (study/optimum_set.py)
 
-:func:`section` (write time, with the landscape slices) builds the blocks, draws the figure
-``figures/statics_torques`` and adds ``optimum_set`` (push) to the JSON. The tables read the
-very numbers of the JSON, so report.md, report.html and results.json agree. The text says "the
+:func:`section` builds the blocks and draws the figure ``figures/statics_torques``. The tables
+read the very numbers of results.json, so report.md, report.html and results.json agree. The text says "the
 paper's" forces or push only where they come from a problem with a ``reference`` block
 (``Comparison.sources["forces"]``).
 """
@@ -28,10 +28,10 @@ import numpy as np
 
 from . import case_figures as figs
 from . import push_section as push_mod
+from ..study.push_rows import initial_label
 from . import tables
 from .doc import Figure, Heading, Para, Table
-from .paper import table_label
-from ..study.statics_data import statics_of
+from ..study.paper import table_label
 from .styles import DASH, INITIAL_COLOR, solver_color
 
 
@@ -186,7 +186,7 @@ def push_table(c, st: dict) -> Table:
 def relaxed_table(c, st: dict) -> Table:
     from ..statics import FAMILIES
 
-    picks = [(push_mod.short_name(push_mod.initial_label(c)), st["initial"]["push"])]
+    picks = [(push_mod.short_name(initial_label(c)), st["initial"]["push"])]
     picks += [(f"{k['case']} optimum", k["push"]) for k in st["cases"] if k.get("found")]
     if c.best_index is not None and st["results"][c.best_index]:
         picks.append((f"{c.problem.name} optimum (`{c.best.solver}`)", st["results"][c.best_index]["push"]))
@@ -246,7 +246,6 @@ def statics_figure(c, st: dict):
 class StaticsSection:
     blocks: list
     paper_blocks: list = field(default_factory=list)  # replaces "Against the paper" (kind "push")
-    comparison_json: dict = field(default_factory=dict)  # results.json comparison.statics
 
 
 def _intro(c, st: dict, fp_note: str) -> str:
@@ -351,8 +350,10 @@ def _paper_intro(c, st: dict) -> str:
             "is the largest push its postures hold under the same statics as here.")
 
 
-def section(c, st: dict, folder, sl=None) -> StaticsSection:
-    """The blocks of the Statics section (and, for a statics objective, of "Against the paper")."""
+def section(c, folder) -> StaticsSection:
+    """The blocks of the Statics section of ``c.statics`` (and, for a statics objective, of "Against
+    the paper"); draws figures/statics_torques into folder."""
+    st = c.statics
     if st is None:
         return StaticsSection([Heading("Statics"), Para("Not computed.")])
     blocks = [Heading("Statics")]
@@ -366,10 +367,9 @@ def section(c, st: dict, folder, sl=None) -> StaticsSection:
                    "No fixed-force file lies beside this problem, so the fixed-force columns "
                    "are empty.")
     blocks.append(Para(_intro(c, st, fp_note)))
-    paper_blocks, cj = [], {k: st[k] for k in st if k not in ("initial", "results")}
+    paper_blocks = []
     if st["kind"] == "push":
-        os_ = push_mod.optimum_set(c, sl, statics_of(c.problem), c.seed or 0) if sl is not None else None
-        cj["optimum_set"] = os_
+        os_ = st.get("optimum_set")
         more = push_mod.more_sentence(c, st["push_table"])
         blocks += [Heading("The largest push", 3), push_table(c, st), Para(f"**{more}**")]
         text = push_mod.optimum_set_sentence(c, os_)
@@ -390,11 +390,11 @@ def section(c, st: dict, folder, sl=None) -> StaticsSection:
         else:
             paper_blocks = [Heading(NO_REFERENCE_TITLE), Para(NO_REFERENCE_TEXT)]
         if st["paper_forces_file"] is None:
-            return StaticsSection(blocks, paper_blocks, cj)
+            return StaticsSection(blocks, paper_blocks)
         blocks.append(Heading(f"{forces_name(c)[0].upper()}{forces_name(c)[1:]} at these postures", 3))
     text = _imbalance_text(c, st)
     if not text:
-        return StaticsSection(blocks, paper_blocks, cj)
+        return StaticsSection(blocks, paper_blocks)
     blocks += [Para(text), Para(_balance_text(c, st))]
     if st["kind"] == "fixed":
         blocks.append(Para(_push_text(c, st)))
@@ -404,14 +404,7 @@ def section(c, st: dict, folder, sl=None) -> StaticsSection:
     blocks.append(Figure("figures/statics_torques", f"Torque ratio per joint under {forces_name(c)} (solid) "
                          "and under the least max-ratio wrenches in equilibrium (hatched), at the initial posture "
                          "(grey) and at F*; the dashed line is the limit."))
-    return StaticsSection(blocks, paper_blocks, cj)
-
-
-def statics_json(st: dict | None, index: int | None) -> dict | None:
-    """The per-posture block of results.json (index None: the initial posture)."""
-    if st is None:
-        return None
-    return st["initial"] if index is None else st["results"][index]
+    return StaticsSection(blocks, paper_blocks)
 
 
 def terminal_text(c) -> str:

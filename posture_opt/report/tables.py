@@ -19,7 +19,7 @@ from ..model.objectives import METRIC_NAMES
 from . import numbers
 from ..study.comparison import Comparison
 from .doc import Table
-from .paper import PRINTED_DECIMALS, source_of, units
+from ..study.paper import PRINTED_DECIMALS, source_of, units
 from .styles import DASH, METRIC_LABELS
 
 

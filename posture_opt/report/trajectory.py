@@ -1,14 +1,14 @@
-"""The case-3 trajectory in the reproduce report (the paper's Section III.2, Figs. 7 and 11).
+"""The case-3 trajectories of the reproduce report (the paper's Section III.2, Figs. 7 and 11).
 
-From the problem's initial design to the target design (the certified optimum of the case) along
-the straight line with the trajectory package's default velocity profile (trapezoid, 4 s,
-0.2 s steps). Written with that package's own CSV, summary and figure writers into
-``<case folder>/trajectory/``; this module only calls them and returns the report blocks.
+Planned in study/trajectories.py; here their folders beside the case report are written with the
+trajectory package's own writers (``write_straight``: ``trajectory/`` with its CSV, figures, GIF and
+summary.json; ``write_via``: ``trajectory-via/`` with its CSV, ROS-shaped exports, the VIA_FIGURES
+and summary.json), and the report's blocks and the index's note are rendered from each
+trajectory's record (``Comparison.trajectories``, results.json's ``trajectories``).
 """
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 from .doc import Figure, Heading, Para
@@ -18,51 +18,98 @@ FIGURE_CAPTIONS = {
     "snapshots": "Side-view snapshots from the initial posture to the optimum (the paper's Fig. 11).",
     "joints": "Joint angles and torque ratios against time.",
 }
+# the via-point trajectory's figures, those its report section shows: not its joint-angle figure nor a
+# GIF (the straight trajectory's are beside it)
+VIA_FIGURES = {"snapshots": "Side-view snapshots through the via point.",
+               "profile": "Speed and distance along the curve; the via point's time dashed."}
+HEADINGS = {"straight": "Trajectory to the optimum", "via": "Trajectory through a via point"}
 
 
-def write_trajectory(problem, target_design, folder, target_label: str) -> tuple[list, str]:
-    """Plan and write the trajectory into folder/trajectory; returns (report blocks, one-line note).
+def write_straight(out: Path, problem, traj, target_design) -> list[str]:
+    """trajectory.csv, every figure and the GIF, summary.json into out; returns the file names."""
+    from ..plotting.trajectory_plots import write_figures
+    from .trajectory_files import summary_dict, write_csv, write_json
 
-    Never raises for a trajectory problem: a missing package or a failure becomes the note.
-    """
-    try:
-        from ..plotting.trajectory_plots import write_figures
-        from .trajectory_files import summary_dict, write_csv, write_json
-        from ..trajectory.plan import plan_trajectory
-        from ..trajectory.profiles import DEFAULT_DT_S, make_profile
-    except ImportError as exc:  # the trajectory package is not installed in this tree
-        note = f"Trajectory not written: the trajectory module is not available ({exc})."
-        return [Heading("Trajectory to the optimum"), Para(note)], note
-    out = Path(folder) / "trajectory"
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        profile = make_profile("trapezoid")
-        start = problem.initial_design
-        traj = plan_trajectory(problem, target_design, profile, DEFAULT_DT_S, start_design=start)
-        files = ["trajectory.csv"]
-        write_csv(out / "trajectory.csv", problem, traj)
-        files += write_figures(out, problem, traj)
-        files.append("summary.json")
-        write_json(out / "summary.json", summary_dict(problem, traj, start, target_design, files))
-    except Exception as exc:  # reported in the report, never a lost report
-        shutil.rmtree(out, ignore_errors=True)  # no half-written trajectory folder beside the note
-        note = f"Trajectory failed: {type(exc).__name__}: {exc}"
-        return [Heading("Trajectory to the optimum"), Para(note)], note
-    bad = sum(1 for s in traj.status if s != "ok")
-    p = traj.profile
-    text = (f"From the initial posture to {target_label} along a straight line in (Px, Pz) with Ry on the same "
-            f"normalized profile: {p.name} profile, {p.duration_s:g} s, {traj.n_steps} steps of {DEFAULT_DT_S:g} s, "
-            f"path length {traj.path_length_m:.4f} m, peak speed {float(traj.speed_m_s.max()):.4f} m/s; "
+    out.mkdir(parents=True, exist_ok=True)
+    files = ["trajectory.csv"]
+    write_csv(out / "trajectory.csv", problem, traj)
+    files += write_figures(out, problem, traj)
+    files.append("summary.json")
+    write_json(out / "summary.json", summary_dict(problem, traj, problem.initial_design, target_design, files))
+    return files
+
+
+def write_via(out: Path, problem, traj, target_design) -> list[str]:
+    """The trajectory package's outputs (CSV, exports, VIA_FIGURES, summary.json) into out; the names."""
+    from .trajectory_files import write_outputs
+
+    out.mkdir(parents=True, exist_ok=True)
+    return write_outputs(out, problem, traj, problem.initial_design, target_design, stems=tuple(VIA_FIGURES),
+                         gif=False)
+
+
+def _straight_text(r: dict) -> str:
+    bad = r["steps_not_ok"]
+    return (f"From the initial posture to {r['target_label']} along a straight line in (Px, Pz) with Ry on the same "
+            f"normalized profile: {r['profile']} profile, {r['duration_s']:g} s, {r['steps']} steps of "
+            f"{r['dt_s']:g} s, path length {r['path_length_m']:.4f} m, peak speed {r['peak_speed_m_s']:.4f} m/s; "
             + (f"**{bad} step{'s' if bad > 1 else ''} unreachable or over a torque limit** (marked in the CSV"
-               + (f"; first: {traj.issues[0]['message']}" if traj.issues else "") + ")." if bad
+               + (f"; first: {r['first_issue']}" if r["first_issue"] else "") + ")." if bad
                else "every step reachable within the torque limits.")
             + " Files: [trajectory.csv](trajectory/trajectory.csv), [summary.json](trajectory/summary.json).")
-    blocks = [Heading("Trajectory to the optimum"), Para(text)]
-    for stem, caption in FIGURE_CAPTIONS.items():
-        if (out / f"{stem}.png").exists():
-            blocks.append(Figure(f"trajectory/{stem}", caption))
-    if (out / "side_view.gif").exists():
-        blocks.append(Figure("trajectory/side_view", "The motion, animated side view.", ext="gif", svg=False))
-    note = (f"Case 3 moves from the initial posture to {target_label} in {p.duration_s:g} s ({traj.n_steps} steps, "
-            f"{'all ok' if not bad else f'{bad} not ok'}); see [case3](case3/report.md#trajectory-to-the-optimum).")
-    return blocks, note
+
+
+def _where(problem, r: dict) -> str:
+    d = r["via_design"]
+    return ", ".join(f"{v.name} = {d[v.report_name]:.4g} {v.unit}" for v in problem.design)
+
+
+def _via_text(problem, r: dict) -> str:
+    bad = r["steps_not_ok"]
+    return (f"The same motion through one via point, the straight line's midpoint lifted by {r['lift_m']:g} m "
+            f"({_where(problem, r)}): the cubic spline through start, via point and target (one parabola), timed by "
+            f"its arc length (the paper's eq. 9), path length {r['path_length_m']:.4f} m; the via point is passed at "
+            f"t = {r['via_at_s']:.3f} s (off by {r['via_error_si']:.1e}, velocity jump "
+            f"{r['velocity_jump_si']:.1e}); " + (f"**{bad} step{'s' if bad > 1 else ''} not ok** (marked in the CSV)."
+                                                 if bad else "every step reachable within the torque limits.")
+            + " Files: [trajectory.csv](trajectory-via/trajectory.csv), joint states for ROS tools "
+              "([joint_states.json](trajectory-via/joint_states.json), "
+              "[joint_trajectory.json](trajectory-via/joint_trajectory.json)).")
+
+
+def blocks(problem, records) -> list:
+    """The report blocks of each trajectory record (none for a record without a folder)."""
+    out = []
+    for r in records:
+        if r["folder"] is None:
+            continue
+        out.append(Heading(HEADINGS[r["kind"]]))
+        if not r["ok"]:
+            out.append(Para(r["note"]))
+            continue
+        straight = r["kind"] == "straight"
+        out.append(Para(_straight_text(r) if straight else _via_text(problem, r)))
+        captions = FIGURE_CAPTIONS if straight else VIA_FIGURES
+        out += [Figure(f"{r['folder']}/{stem}", caption) for stem, caption in captions.items()
+                if f"{stem}.png" in r["files"]]
+        if straight and "side_view.gif" in r["files"]:
+            out.append(Figure("trajectory/side_view", "The motion, animated side view.", ext="gif", svg=False))
+    return out
+
+
+def note(problem, r: dict) -> str:
+    """The index's sentence of one trajectory record."""
+    if not r["ok"]:
+        return r["note"]
+    bad = r["steps_not_ok"]
+    if r["kind"] == "straight":
+        return (f"Case 3 moves from the initial posture to {r['target_label']} in {r['duration_s']:g} s "
+                f"({r['steps']} steps, {'all ok' if not bad else f'{bad} not ok'}); see "
+                "[case3](case3/report.md#trajectory-to-the-optimum).")
+    return (f"A second case-3 trajectory passes one via point ({_where(problem, r)}) at t = {r['via_at_s']:.2f} s "
+            f"({'all steps ok' if not bad else f'{bad} steps not ok'}).")
+
+
+def notes(problem, records) -> str:
+    """The index's note of a case's trajectories ('' without one)."""
+    return " ".join(note(problem, r) for r in records)

@@ -1,6 +1,6 @@
 """The data of a comparison report: what several solver profiles answered on one problem, and
-how the answers compare. A leaf of report/: pure data and helpers, no solving (the solves are
-``posture_opt.study.run``'s) and no rendering.
+how the answers compare: pure data and helpers, no solving (the solves are ``study/run.py``'s,
+the analyses a report shows ``study/analyses.py``'s) and no rendering (report/).
 
 The comparison, for results R_k with objective values F_k (recomputed by the shared Functions):
 
@@ -19,7 +19,6 @@ A result without a feasible answer has no gap (None); its row still carries stat
 from __future__ import annotations
 
 import glob
-import math
 import os
 from dataclasses import dataclass, field
 from importlib import metadata
@@ -28,8 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..backends.base import Result, gap, sense_sign
-from ..problem.views import design_dict, metrics_dict
-from ..report import paper
+from . import paper
 
 
 
@@ -47,12 +45,18 @@ class Comparison:
     versions: dict
     wall_time_s: float
     notes: tuple = field(default_factory=tuple)
-    statics: dict | None = None  # study.compute_statics: JSON-ready statics of every posture
+    statics: dict | None = None  # study.run.compute_statics: JSON-ready statics of every posture
     # where the report may say "the paper": the reference source (problem.reference.source) of the
     # problem whose numbers a role uses, None for a problem without a ``reference`` block; roles:
     # "forces" (the fixed forces of the statics), "initial" (the initial posture), "cases" (the
-    # fixed-force cases a push study compares with). Not in results.json.
+    # fixed-force cases a push study compares with)
     sources: dict = field(default_factory=dict)
+    problem_file: str = ""  # the problem file as the report names it (display_path at the solve)
+    # the analyses a report shows beside the answers (study/analyses.py), JSON-ready; None: not computed
+    landscape: dict | None = None  # study/landscape.py: slices and contour through the optimum
+    reference_posture: dict | None = None  # study/paper.py: the reference block's posture, evaluated
+    pareto: dict | None = None  # study/pareto.py: reference point, hypervolumes, the postures drawn
+    trajectories: tuple = ()  # study/trajectories.py: records of the trajectories written beside the report
 
     @property
     def best(self) -> Result | None:
@@ -126,7 +130,7 @@ def build_comparison(problem, results, seed=None, wall_time_s: float = 0.0, stat
         src = paper.source_of(problem)
         sources = {"forces": src, "initial": src, "cases": src}
     return Comparison(problem, results, seed, init, F_init, best, certified, tuple(gaps), pc, library_versions(),
-                      wall_time_s, tuple(notes), statics, dict(sources))
+                      wall_time_s, tuple(notes), statics, dict(sources), display_path(problem.path))
 
 
 # ---- versions ------------------------------------------------------------------------------
@@ -161,76 +165,6 @@ def ipopt_version(casadi_version=None) -> str:
     if found:
         return ".".join(map(str, max(found))) + f", bundled with casadi {casadi_version}"
     return f"bundled with casadi {casadi_version}"
-
-
-# ---- JSON -------------------------------------------------------------------------------------
-def _f(x):
-    return None if x is None or not math.isfinite(float(x)) else float(x)
-
-
-def comparison_json(c: Comparison, statics_extra: dict | None = None) -> dict:
-    """results.json: the problem in brief, versions, the initial posture, every Result in its
-    ``solve --json`` form (each with its ``statics`` block), and the comparison block (with the
-    statics that belong to no single posture: ``statics_extra``, from report.statics_section.section)."""
-    p = c.problem
-    st = c.statics
-    best = c.best
-    comp = {
-        "objective": {"name": p.objective.name, "sense": p.objective.sense},
-        "initial_value": _f(c.F_initial),
-        "best_value": _f(c.F_best),
-        "best_solver": best.solver if best else None,
-        "best_backend": best.backend if best else None,
-        "best_certified": c.best_certified,
-        "gaps": [{"solver": r.solver, "backend": r.backend, "status": r.status,
-                  "gap_objective_units": _f(g), "gap_share": _f(sh)} for r, (g, sh) in zip(c.results, c.gaps)],
-        "notes": list(c.notes),
-        "paper": c.paper.to_json() if c.paper else None,
-        "statics": statics_extra,
-    }
-    results = [r.to_json(p) for r in c.results]
-    for k, res in enumerate(results):
-        res["statics"] = st["results"][k] if st else None
-    return {
-        "problem": p.name,
-        "problem_file": display_path(p.path),
-        "seed": c.seed,
-        "versions": c.versions,
-        "wall_time_s": c.wall_time_s,
-        "initial": {"design": design_dict(p, p.initial_design), "metrics": metrics_dict(c.initial["metrics"]),
-                    "objective": _f(c.F_initial), "statics": st["initial"] if st else None},
-        "results": results,
-        "comparison": comp,
-    }
-
-
-TIMING_KEYS = ("wall_time_s", "time_s", "build_time_s")  # every wall time a results.json block may carry
-
-
-def split_timings(js, path: str = ""):
-    """(js without its wall times, {JSON pointer: seconds}) for results.json and timings.json.
-
-    Wall times change on every run; kept apart, a re-run rewrites results.json and the reports byte
-    for byte unless an answer changed. The pointers ("/results/2/extra/starts/0/time_s") say where
-    each time belonged."""
-    timings = {}
-    if isinstance(js, dict):
-        out = {}
-        for k, v in js.items():
-            if k in TIMING_KEYS and (v is None or isinstance(v, (int, float))):
-                timings[f"{path}/{k}"] = v
-                continue
-            out[k], t = split_timings(v, f"{path}/{k}")
-            timings.update(t)
-        return out, timings
-    if isinstance(js, list):
-        out = []
-        for i, v in enumerate(js):
-            x, t = split_timings(v, f"{path}/{i}")
-            out.append(x)
-            timings.update(t)
-        return out, timings
-    return js, timings
 
 
 def display_path(path) -> str:

@@ -2,11 +2,13 @@
 
     run_comparison(problem, profiles, seed)   each profile through ``runner.run_profile`` (a backend
                                               exception becomes a ``failed`` Result), compared by
-                                              ``report.comparison.build_comparison``, then
+                                              ``comparison.build_comparison``, then
     compute_statics(c, profiles, seed)        the statics of every posture (``Comparison.statics``),
                                               and for a push problem (a statics objective) its
                                               extra solves: the certified optimum of each
-                                              fixed-force case beside the push file
+                                              fixed-force case beside the push file, then
+    analyses.analyse(c)                       the landscape, the reference posture, the optimum
+                                              set and the Pareto numbers the report shows
 
 A push problem is compared with fixed-force problems found beside it (``Companions``): the file of
 the fixed forces whose balance the report examines (FORCES_FILE) and the cases whose optima it
@@ -25,9 +27,10 @@ import numpy as np
 
 from ..solve import runner
 from ..backends.base import Profile
+from .analyses import analyse
 from .comparison import Comparison, build_comparison, display_path
-from ..report.paper import source_of
-from ..report.push_section import push_rows
+from .paper import source_of
+from .push_rows import push_rows
 from .statics_data import fixed_force_block, posture_list, push_block, statics_of
 from ..problem.views import design_dict
 from ..statics.settings import GRAVITY
@@ -37,8 +40,9 @@ FORCES_FILE = "paper-initial.yaml"  # the fixed forces (the paper's Table 2) exa
 
 
 def run_comparison(problem, profiles, seed=None, on_result=None, statics: bool = True) -> Comparison:
-    """Run every profile and compare; on_result(result) is called after each solver. statics: also
-    compute the statics of every posture (``Comparison.statics``; its time is not in wall_time_s)."""
+    """Run every profile, compare and analyse (analyses.py); on_result(result) is called after each
+    solver. statics: also compute the statics of every posture (``Comparison.statics``; its time is
+    not in wall_time_s)."""
     t0 = time.perf_counter()
     results = []
     for prof in profiles:
@@ -49,7 +53,7 @@ def run_comparison(problem, profiles, seed=None, on_result=None, statics: bool =
         if on_result is not None:
             on_result(r)
     c = build_comparison(problem, results, seed, time.perf_counter() - t0)
-    return with_statics(c, profiles) if statics else c
+    return analyse(with_statics(c, profiles) if statics else c)
 
 
 # ---- the fixed-force problems beside a push problem ----------------------------------------------
@@ -140,9 +144,10 @@ def case_optima(pm, companions: Companions, profiles, seed, st) -> list[dict]:
 
 # ---- statics -------------------------------------------------------------------------------------
 def compute_statics(c: Comparison, profiles=(), seed=None, companions: Companions | None = None) -> Comparison:
-    """c with ``statics`` (the JSON-ready statics of every posture, report/statics_section.py's
-    docstring) and ``sources``. For a push problem, companions (default: load_companions) give the
-    fixed forces and the cases, whose optima are solved here with the certifying profiles."""
+    """c with ``statics`` (the JSON-ready statics of every posture, statics_data.py and
+    report/statics_section.py's docstring) and ``sources``. For a push problem, companions
+    (default: load_companions) give the fixed forces and the cases, whose optima are solved here
+    with the certifying profiles."""
     t0 = time.perf_counter()
     p = c.problem
     push_kind = bool(p.push_objective)

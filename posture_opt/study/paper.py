@@ -12,6 +12,9 @@ S1 = sum x_i = (sum of torque ratio)/100 and D = sum (x_i - mean x)^2 (the sum o
 
 The paper rounds its metrics to the decimals of :data:`PRINTED_DECIMALS`; the uncertainty of a
 recovered F is that half-unit rounding propagated linearly (sum of |dF/dm| * half unit).
+
+Where the reference block gives the whole design (every design variable), its posture is drawn
+beside the answers: ``reference_posture`` evaluates it once (the IK's joint angles).
 """
 
 from __future__ import annotations
@@ -19,6 +22,8 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
+
+import numpy as np
 
 from ..model.objectives import METRIC_NAMES
 
@@ -141,3 +146,25 @@ def compare(problem, best, F_initial: float, certified: bool = True) -> PaperCom
         text = verdict(problem, F_best, who, F_paper, unc, F_initial, certified)
     return PaperComparison(ref.source, ref.note, table_label(ref.source), metrics, dict(ref.design), F_paper, unc,
                            formula, F_best, best.solver if best is not None else None, text)
+
+
+def paper_design(problem) -> tuple:
+    """(the reference block's design in SI when it gives every design variable, else None; the
+    design values it gives, file units)."""
+    ref = getattr(problem, "reference", None)
+    given = dict(getattr(ref, "design", None) or {})
+    if given and all(v.report_name in given for v in problem.design):
+        return np.array([v.from_file_units(float(given[v.report_name])) for v in problem.design]), given
+    return None, given
+
+
+def reference_posture(problem) -> dict | None:
+    """The reference block's whole posture, where it gives every design variable and the IK reaches
+    it: ``design_si`` and its joint angles ``q_rad`` (one ``problem.evaluate``); else None."""
+    d, _ = paper_design(problem)
+    if d is None:
+        return None
+    q = np.asarray(problem.evaluate(d)["q"], float).ravel()
+    if not np.all(np.isfinite(q)):
+        return None
+    return {"design_si": d.tolist(), "q_rad": q.tolist()}
