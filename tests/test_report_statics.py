@@ -19,7 +19,7 @@ import pytest
 
 from posture_opt.commands import compare as compare_cmd
 from posture_opt.problem.types import load_problem
-from posture_opt.report import case_figures as figs
+from posture_opt.study import landscape
 from posture_opt.report.markdown import parse_tables
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -37,8 +37,8 @@ TINY = {
 @pytest.fixture(scope="module")
 def pm_report(tmp_path_factory):
     mp = pytest.MonkeyPatch()
-    mp.setattr(figs, "N_SLICE_STATICS", 25)  # landscapes: one LP per point
-    mp.setattr(figs, "N_CONTOUR_STATICS", 9)
+    mp.setattr(landscape, "N_SLICE_STATICS", 25)  # landscapes: one LP per point
+    mp.setattr(landscape, "N_CONTOUR_STATICS", 9)
     tmp = tmp_path_factory.mktemp("push_max")
     solvers = []
     for name, text in TINY.items():
