@@ -158,3 +158,14 @@ def test_render_cli_refuses_a_file_that_is_not_results(tmp_path, capsys):
     code = main(["render", str(tmp_path / "none.json"), "--out", str(tmp_path / "o")])
     assert code == 2 and "no such file" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_results_text_is_json_with_number_lists_on_one_line():
+    from posture_opt.study.results_file import results_text
+
+    js = {"a": [1.5, None, 2], "b": {"c": [], "d": {}, "e": [{"f": [0.1, 1e-300]}, "x"]}, "g": "é", "h": [[1.0, 2.0]]}
+    text = results_text(js)
+    assert json.loads(text) == js
+    assert '"a": [1.5, null, 2]' in text and '"f": [0.1, 1e-300]' in text and '"g": "\\u00e9"' in text
+    plain = {"k": {"m": "v", "n": [{"o": True}], "p": None}}
+    assert results_text(plain) == json.dumps(plain, indent=2)  # without lists of numbers: json.dumps' text

@@ -6,7 +6,7 @@ path is one of
 - a comparison's ``results.json`` (``posture-opt compare``, or a case of ``reproduce``): report.md,
   report.html, results.json and figures/ into out_dir; the trajectory folders its records name
   (``trajectories``: the trajectory planner's own files, CSV, summary.json, figures, GIF) are
-  copied from beside path, not drawn again;
+  copied from beside path, not drawn again (and the solve's timings.json, where it lies there);
 - a reproduce index's ``results.json`` (``"index": "reproduce index"``): index.md, index.html,
   results.json and figures/cases_posture into out_dir, and every case it names rendered from its
   own results.json into out_dir/<case>;
@@ -28,6 +28,7 @@ from pathlib import Path
 
 from ..errors import InputError
 
+TIMINGS = "timings.json"  # the solve's wall times (report/case.py), kept beside a report rendered again
 EXPECTED = "a results.json of posture-opt compare or reproduce, or a sweep's sweep.json"
 
 
@@ -95,8 +96,11 @@ def load_case(path: Path, js: dict):
                          f"missing entry ({type(exc).__name__})") from None
 
 
-def copy_trajectories(src: Path, out: Path, records) -> None:
-    """The trajectory folders a case's records name, copied from src (the planner's files)."""
+def copy_beside(src: Path, out: Path, records) -> None:
+    """The trajectory folders a case's records name (the planner's files) and the solve's timings.json,
+    copied from src where present."""
+    if (src / TIMINGS).is_file() and (src / TIMINGS).resolve() != (out / TIMINGS).resolve():
+        shutil.copy2(src / TIMINGS, out / TIMINGS)
     for r in records:
         folder = r.get("folder")
         if folder and r.get("ok") and (src / folder).is_dir() and (src / folder).resolve() != (out / folder).resolve():
@@ -110,7 +114,7 @@ def render_case_folder(path: Path, out: Path, js: dict | None = None):
     js = read_json(path) if js is None else js
     c = load_case(path, js)
     out.mkdir(parents=True, exist_ok=True)
-    copy_trajectories(Path(path).parent, out, c.trajectories)
+    copy_beside(Path(path).parent, out, c.trajectories)
     render_case(c, js, out)
     return c
 
@@ -123,6 +127,7 @@ def render_index(path: Path, out: Path, js: dict) -> None:
         src = Path(path).parent / name / "results.json"
         cases.append((name, render_case_folder(src, out / name)))
     write_index(out, js, cases)
+    copy_beside(Path(path).parent, out, ())
 
 
 def render_sweep(path: Path, out: Path, js: dict) -> None:
