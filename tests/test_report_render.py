@@ -44,6 +44,7 @@ SOLVING = [
     ("posture_opt.statics.design", "BalancedObjective.solve"),
     ("posture_opt.statics.largest_push", "largest_push"), ("posture_opt.statics.largest_push", "push_bisection"),
     ("posture_opt.statics.overview", "statics_summary"),
+    ("posture_opt.statics.tradeoff", "PushTradeoff.values"), ("posture_opt.statics.tradeoff", "at_push"),
     ("posture_opt.problem.types", "PostureProblem.evaluate"),
     ("posture_opt.problem.types", "PostureProblem.evaluate_q"),
     ("posture_opt.problem.types", "PostureProblem.evaluate_batch"),
