@@ -224,22 +224,22 @@ def test_table2_bit_identical_to_before_rotations(initial_problem):
 
 
 def _fk_translation_only(robot, pose, q):
-    """forward_kinematics as it was before R_parent_joint (a frozen copy): contact frames only."""
+    """forward_kinematics as it was before R_parent_joint (a frozen copy): contact frames only,
+    each joint's world frame found by walking its parent chain (memoized), not in one pass."""
     from posture_opt.model import spatial
 
+    by_name = {j.name: j for j in robot.joints}
     T_world = {robot.base: spatial.pose_transform(pose)}
-    pending = list(robot.joints)
-    while pending:
-        rest = []
-        for j in pending:
-            if j.parent not in T_world:
-                rest.append(j)
-                continue
-            T_at = ca.mtimes(T_world[j.parent], spatial.translation(j.offset_m))
+
+    def frame(name):
+        if name not in T_world:
+            j = by_name[name]
+            T_at = ca.mtimes(frame(j.parent), spatial.translation(j.offset_m))
             T_rot = spatial.homogeneous(spatial.rot_axis(j.axis, q[j.index]), ca.DM.zeros(3, 1))
-            T_world[j.name] = ca.mtimes(T_at, T_rot)
-        pending = rest
-    return [ca.mtimes(T_world[c.parent], spatial.homogeneous(ca.DM(c.R_link_contact), ca.DM(c.offset_m)))
+            T_world[name] = ca.mtimes(T_at, T_rot)
+        return T_world[name]
+
+    return [ca.mtimes(frame(c.parent), spatial.homogeneous(ca.DM(c.R_link_contact), ca.DM(c.offset_m)))
             for c in robot.contacts]
 
 
