@@ -1,5 +1,5 @@
 """Pareto fronts (issue 11 item 3): NSGA-II (backends/nsga2.py) and the IPOPT epsilon-constraint
-(backends/ipopt/eps.py) on the two Pareto problems, and the report's hypervolume (study/pareto.py).
+(backends/ipopt/eps.py) on the two Pareto problems, and the report's hypervolume (study/fronts.py).
 
 Checked on CI-cheap profiles: every front point non-dominated within a tolerance among its own
 front and feasible by the constraint layer; the front's end points within 1 % of the
@@ -28,7 +28,7 @@ from posture_opt.backends import nsga2
 from posture_opt.backends.base import Profile
 from posture_opt.backends.registry import get_backend, load_profile
 from posture_opt.problem.build import load_problem
-from posture_opt.study import pareto
+from posture_opt.study import fronts as pareto
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ("pareto-case1-case3", "pareto-push-margin")

@@ -2,7 +2,7 @@
 
 Each committed results.json (reports/*/results.json, reports/*/*/results.json: a comparison's, or
 the reproduce index's, which renders its cases with it) and each sweep's sweep.json is rendered by
-``posture_opt.report.render.render_from_results`` into a temporary folder while every entry point
+``posture_opt.report.from_results.render_from_results`` into a temporary folder while every entry point
 that solves or evaluates in batch raises: the backends' solve functions and their registry, the
 runner and the tie-break, the statics programs (cvxpy, the Clarabel fast path, the balanced
 objective's program, the largest push), the problem's batch evaluation (and its single-design
@@ -55,7 +55,7 @@ SOLVING_BY_MODULE = {
     "posture_opt.study.landscape": "slices contour",
     "posture_opt.study.optimum_set": "optimum_set",
     "posture_opt.study.paper": "reference_posture",
-    "posture_opt.study.pareto": "pareto_block drawn_postures",
+    "posture_opt.study.fronts": "pareto_block drawn_postures",
     "posture_opt.study.statics_data": "push_block fixed_force_block",
     "posture_opt.study.sweep_run": "run_sweep solve_point",
     "casadi": "nlpsol",
@@ -118,7 +118,7 @@ def test_every_committed_report_is_found():
 
 @pytest.mark.parametrize("source", committed_sources(), ids=lambda p: str(p.parent.relative_to(REPORTS)))
 def test_committed_report_renders_byte_for_byte(source, tmp_path, monkeypatch, nothing_solves):
-    from posture_opt.report.render import render_from_results
+    from posture_opt.report.from_results import render_from_results
 
     monkeypatch.chdir(ROOT)  # the reports name their problem files relative to the repository root
     out = tmp_path / "out"

@@ -4,7 +4,7 @@ its results, solving nothing.
 RESULTS is a report's results.json (``compare``, or a case of ``reproduce``), a reproduce index's
 results.json (its cases rendered too), or a sweep's sweep.json; DIR gets the same report.md,
 report.html (index.md, index.html), results.json and figures, byte for byte, without running a
-solver, a linear program or a batch evaluation (posture_opt/report/render.py says what is read).
+solver, a linear program or a batch evaluation (posture_opt/report/from_results.py says what is read).
 DIR is replaced atomically, as ``compare`` replaces its folder; DIR may be RESULTS' own folder.
 Figures: the formats of RESULTS' folder unless ``--formats``. Exit 0, or 2 for bad input.
 """
@@ -25,7 +25,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from ..report.atomic import atomic_dir, prepare_stage
-    from ..report.render import kind_of, read_json, render_from_results
+    from ..report.from_results import kind_of, read_json, render_from_results
 
     kind_of(args.results, read_json(args.results))  # a bad RESULTS fails here, before DIR is staged
     with figure_formats(args) as formats:

@@ -1,7 +1,7 @@
 """The Pareto section of a comparison of a problem with ``objectives:`` (render only).
 
 Its numbers: the fronts in the Results' ``extra["front"]``, the single-objective optima in
-``extra["anchors"]``, and ``Comparison.pareto`` (study/pareto.py: the reference point, each front's
+``extra["anchors"]``, and ``Comparison.pareto`` (study/fronts.py: the reference point, each front's
 hypervolume, the postures drawn, evaluated there).
 """
 
@@ -11,7 +11,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..statics import tradeoff as push_tradeoff
-from ..study.pareto import anchors, fronts, signs
+from ..study.fronts import anchors, fronts, signs
 from .doc import Figure as FigureBlock
 from .doc import Heading, Para, Table
 from .case_figures import save

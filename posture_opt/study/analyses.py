@@ -22,7 +22,7 @@ from . import landscape as land
 from .comparison import Comparison
 from .optimum_set import optimum_set
 from .paper import reference_posture
-from .pareto import pareto_block
+from .fronts import pareto_block
 from .statics_data import statics_of
 
 

@@ -55,7 +55,7 @@ class Comparison:
     # the analyses a report shows beside the answers (study/analyses.py), JSON-ready; None: not computed
     landscape: dict | None = None  # study/landscape.py: slices and contour through the optimum
     reference_posture: dict | None = None  # study/paper.py: the reference block's posture, evaluated
-    pareto: dict | None = None  # study/pareto.py: reference point, hypervolumes, the postures drawn
+    pareto: dict | None = None  # study/fronts.py: reference point, hypervolumes, the postures drawn
     trajectories: tuple = ()  # study/trajectories.py: records of the trajectories written beside the report
 
     @property

@@ -14,7 +14,7 @@ form with its ``statics``, and ``design_si``, ``q_rad``, ``tau_Nm`` in SI and, f
 solver, ``convergence``: gen, evals, n_feasible, best_objective, mean_objective per generation),
 ``comparison`` (F*, gaps, notes, the paper's numbers, the statics that belong to no one posture,
 ``sources``), ``landscape`` (study/landscape.py), ``reference_posture`` (study/paper.py),
-``pareto`` (study/pareto.py) and ``trajectories`` (study/trajectories.py). SI vectors are stored
+``pareto`` (study/fronts.py) and ``trajectories`` (study/trajectories.py). SI vectors are stored
 beside the file-unit ones so that a report rendered from the file is the report rendered from the
 solve, bit for bit; NaN and infinities are null.
 """
