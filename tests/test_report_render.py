@@ -74,7 +74,18 @@ def _raiser(name):
 
 @pytest.fixture
 def nothing_solves(monkeypatch):
-    """Every SOLVING entry point, and every other module attribute bound to the same object, raises."""
+    """Every SOLVING entry point, and every other module attribute bound to the same object, raises.
+
+    Every posture_opt module is imported first: one imported for the first time while the patches
+    stand would bind a raiser by ``from x import f`` and keep it after the test (monkeypatch undoes
+    only what it set)."""
+    import pkgutil
+
+    import posture_opt
+
+    for info in pkgutil.walk_packages(posture_opt.__path__, "posture_opt."):
+        if not info.name.endswith("__main__"):
+            importlib.import_module(info.name)
     replaced = {}
     for module_name, attr in SOLVING:
         module = importlib.import_module(module_name)
