@@ -80,7 +80,7 @@ def build_problem(raw: Document, values: dict | None = None, shared: dict | None
         t = spec.contacts[c.name]
         if t.force_N is None and spec.forces == "fixed":
             raise doc.error(("contacts", c.name, "force_N"), "a force [N] (forces are fixed)", "nothing")
-        rpy = np.radians(np.array(t.rpy_deg, float))
+        rpy = np.radians(np.array(t.euler_xyz_deg, float))
         if c.closure == "point" and any(t.moment_Nm):
             raise doc.error(("contacts", c.name, "moment_Nm"), f"no moment at point contact '{c.name}' (a point "
                             "contact transmits a force only)", str(list(t.moment_Nm)))

@@ -63,9 +63,9 @@ contacts:
            friction_coefficient: 0.6}
   l_sole: {position_m: [0.0, 0.1185, 0.0], force_N: [25, 0, 163.538], moment_Nm: [0, 9.78, 0],
            friction_coefficient: 0.6}
-  r_palm: {position_m: [0.34, -0.15, 0.80], rpy_deg: [0, -90, -150], force_N: [-25, 0, 0],
+  r_palm: {position_m: [0.34, -0.15, 0.80], euler_xyz_deg: [0, -90, -150], force_N: [-25, 0, 0],
            friction_coefficient: 0.5}
-  l_palm: {position_m: [0.34, 0.15, 0.80], rpy_deg: [0, -90, 150], force_N: [-25, 0, 0],
+  l_palm: {position_m: [0.34, 0.15, 0.80], euler_xyz_deg: [0, -90, 150], force_N: [-25, 0, 0],
            friction_coefficient: 0.5}
 
 objective: {kind: rate_of_remaining_torque, sense: maximize}

@@ -41,8 +41,8 @@ body_pose:
 contacts:
   r_sole: {position_m: [0.0, -0.1185, 0.0], friction_coefficient: 0.6}
   l_sole: {position_m: [0.0, 0.1185, 0.0], friction_coefficient: 0.6}
-  r_palm: {position_m: [0.34, -0.15, 0.80], rpy_deg: [0, -90, -150], friction_coefficient: 0.5}
-  l_palm: {position_m: [0.34, 0.15, 0.80], rpy_deg: [0, -90, 150], friction_coefficient: 0.5}
+  r_palm: {position_m: [0.34, -0.15, 0.80], euler_xyz_deg: [0, -90, -150], friction_coefficient: 0.5}
+  l_palm: {position_m: [0.34, 0.15, 0.80], euler_xyz_deg: [0, -90, 150], friction_coefficient: 0.5}
 
 forces: equilibrium
 statics:

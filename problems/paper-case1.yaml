@@ -19,10 +19,10 @@ body_pose:
 # serve the statics (posture-opt statics, the reports' statics section); the paper gives none:
 # 0.6 (rubber sole on a floor) and 0.5 (palm on the object) are assumed.
 contacts:
-  r_sole: {position_m: [0.0, -0.08, 0.0],        rpy_deg: [0, 0, 0],   force_N: [80, 0, 180], friction_coefficient: 0.6}
-  l_sole: {position_m: [0.15, 0.08, 0.0],        rpy_deg: [0, 0, 0],   force_N: [80, 0, 180], friction_coefficient: 0.6}
-  r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], rpy_deg: [0, -90, 0], force_N: [-80, 0, 0],  friction_coefficient: 0.5}
-  l_palm: {position_m: [0.5164213562, 0.20, 0.7085786438],  rpy_deg: [0, -90, 0], force_N: [-80, 0, 0],  friction_coefficient: 0.5}
+  r_sole: {position_m: [0.0, -0.08, 0.0],        euler_xyz_deg: [0, 0, 0],   force_N: [80, 0, 180], friction_coefficient: 0.6}
+  l_sole: {position_m: [0.15, 0.08, 0.0],        euler_xyz_deg: [0, 0, 0],   force_N: [80, 0, 180], friction_coefficient: 0.6}
+  r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], euler_xyz_deg: [0, -90, 0], force_N: [-80, 0, 0],  friction_coefficient: 0.5}
+  l_palm: {position_m: [0.5164213562, 0.20, 0.7085786438],  euler_xyz_deg: [0, -90, 0], force_N: [-80, 0, 0],  friction_coefficient: 0.5}
 
 objective: {kind: rate_of_remaining_torque, sense: maximize}
 

@@ -22,10 +22,10 @@ body_pose:
   fixed: {Py: 0.0, Rx: 0.0, Rz: 0.0}
 
 contacts:
-  r_sole: {position_m: [0.0, -0.08, 0.0],   rpy_deg: [0, 0, 0],   friction_coefficient: 0.6}
-  l_sole: {position_m: [0.15, 0.08, 0.0],   rpy_deg: [0, 0, 0],   friction_coefficient: 0.6}
-  r_palm: {position_m: [$box_distance_m, -0.20, $box_height_m], rpy_deg: [0, -90, 0], friction_coefficient: 0.5}
-  l_palm: {position_m: [$box_distance_m, 0.20, $box_height_m],  rpy_deg: [0, -90, 0], friction_coefficient: 0.5}
+  r_sole: {position_m: [0.0, -0.08, 0.0],   euler_xyz_deg: [0, 0, 0],   friction_coefficient: 0.6}
+  l_sole: {position_m: [0.15, 0.08, 0.0],   euler_xyz_deg: [0, 0, 0],   friction_coefficient: 0.6}
+  r_palm: {position_m: [$box_distance_m, -0.20, $box_height_m], euler_xyz_deg: [0, -90, 0], friction_coefficient: 0.5}
+  l_palm: {position_m: [$box_distance_m, 0.20, $box_height_m],  euler_xyz_deg: [0, -90, 0], friction_coefficient: 0.5}
 
 forces: equilibrium
 statics:

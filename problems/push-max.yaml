@@ -19,10 +19,10 @@ body_pose:
 
 # World poses of the contact frames. No force_N: the wrenches are solved per posture.
 contacts:
-  r_sole: {position_m: [0.0, -0.08, 0.0],        rpy_deg: [0, 0, 0],   friction_coefficient: 0.6}
-  l_sole: {position_m: [0.15, 0.08, 0.0],        rpy_deg: [0, 0, 0],   friction_coefficient: 0.6}
-  r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], rpy_deg: [0, -90, 0], friction_coefficient: 0.5}
-  l_palm: {position_m: [0.5164213562, 0.20, 0.7085786438],  rpy_deg: [0, -90, 0], friction_coefficient: 0.5}
+  r_sole: {position_m: [0.0, -0.08, 0.0],        euler_xyz_deg: [0, 0, 0],   friction_coefficient: 0.6}
+  l_sole: {position_m: [0.15, 0.08, 0.0],        euler_xyz_deg: [0, 0, 0],   friction_coefficient: 0.6}
+  r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], euler_xyz_deg: [0, -90, 0], friction_coefficient: 0.5}
+  l_palm: {position_m: [0.5164213562, 0.20, 0.7085786438],  euler_xyz_deg: [0, -90, 0], friction_coefficient: 0.5}
 
 forces: equilibrium
 statics:

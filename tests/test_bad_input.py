@@ -193,8 +193,8 @@ def test_warning_for_a_force_ignored_under_equilibrium(problem_copy):
     from posture_opt.problem import load_problem
 
     path = problem_copy / "push-max.yaml"
-    edit(path, "r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], rpy_deg: [0, -90, 0],",
-         "r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], rpy_deg: [0, -90, 0], force_N: [-80, 0, 0],")
+    edit(path, "r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], euler_xyz_deg: [0, -90, 0],",
+         "r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], euler_xyz_deg: [0, -90, 0], force_N: [-80, 0, 0],")
     line = next(i for i, t in enumerate(path.read_text().splitlines(), 1) if "force_N: [-80" in t)
     warnings = problem_warnings(load_problem(path))
     assert warnings == [f"{path}:{line}: key 'contacts.r_palm.force_N': ignored under forces: equilibrium (the "

@@ -116,7 +116,7 @@ def _pinocchio_torques(problem, pin, pose, q, W):
     from test_urdf import pin_configuration, velocity_columns
 
     doc = yaml.safe_load(G1_WRAPPER.read_text())
-    links = {c["name"]: (c["parent"], spatial.euler_xyz_np(*np.radians(c.get("rpy_deg", [0, 0, 0]))),
+    links = {c["name"]: (c["parent"], spatial.euler_xyz_np(*np.radians(c.get("euler_xyz_deg", [0, 0, 0]))),
                          np.array(c["origin_m"], float)) for c in doc["contacts"]}
     model, ids = pinocchio_model(problem.robot.urdf_path, problem.robot, links)
     model.gravity.linear = np.asarray(problem.gravity_mps2, float)

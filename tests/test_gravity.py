@@ -167,7 +167,7 @@ def test_g1_loads_from_the_installed_package(g1):
 
 def test_g1_matches_pinocchio_with_gravity(g1):
     doc = yaml.safe_load(G1_WRAPPER.read_text())
-    links = {c["name"]: (c["parent"], spatial.euler_xyz_np(*np.radians(c.get("rpy_deg", [0, 0, 0]))),
+    links = {c["name"]: (c["parent"], spatial.euler_xyz_np(*np.radians(c.get("euler_xyz_deg", [0, 0, 0]))),
                          np.array(c["origin_m"], float)) for c in doc["contacts"]}
     model, ids = pinocchio_model(g1.urdf_path, g1, links)
     assert model.nv == 6 + g1.n_joints

@@ -238,7 +238,7 @@ def test_g1_closes_where_it_reports_success():
     except po.InputError as exc:  # example-robot-data (the robots extra) not installed
         pytest.skip(str(exc))
     doc = yaml.safe_load(G1_WRAPPER.read_text())
-    links = {c["name"]: (c["parent"], spatial.euler_xyz_np(*np.radians(c.get("rpy_deg", [0, 0, 0]))),
+    links = {c["name"]: (c["parent"], spatial.euler_xyz_np(*np.radians(c.get("euler_xyz_deg", [0, 0, 0]))),
                          np.array(c["origin_m"], float)) for c in doc["contacts"]}
     model, ids = pinocchio_model(p.robot.urdf_path, p.robot, links)
     data = model.createData()

@@ -160,7 +160,7 @@ def random_urdf(rng) -> tuple[str, list]:
         for on in (f"l{limb}_3", f"l{limb}_2"):
             contacts.append({"name": f"c_{on}", "limb": f"limb{limb}", "kind": "palm", "parent": on,
                              "origin_m": rng.uniform(-0.2, 0.2, 3).tolist(),
-                             "rpy_deg": rng.uniform(-170, 170, 3).tolist()})
+                             "euler_xyz_deg": rng.uniform(-170, 170, 3).tolist()})
     return "\n".join(out + ["</robot>"]) + "\n", contacts
 
 
@@ -195,7 +195,7 @@ def test_general_urdf_matches_pinocchio(tmp_path, seed):
     frame_ids = []
     for c in contacts:  # the wrapper's contact frames, added to Pinocchio's model on their links
         link = model.frames[model.getFrameId(c["parent"])]
-        R = spatial.euler_xyz_np(*np.radians(c["rpy_deg"]))
+        R = spatial.euler_xyz_np(*np.radians(c["euler_xyz_deg"]))
         placement = link.placement * pin.SE3(R, np.array(c["origin_m"]))
         frame_ids.append(model.addFrame(pin.Frame(c["name"], link.parentJoint, placement, pin.OP_FRAME)))
     worst = compare_with_pinocchio(model, robot, frame_ids, fk, jf, tm, rng, n=80)

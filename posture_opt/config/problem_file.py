@@ -20,6 +20,7 @@ from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from .quantities import (Angle_deg, Direction, Flag, Force_N, Friction, Gravity_mps2, Length_m, Moment_Nm, Number,
                          PushForce_N, Torque_Nm, Weight_N, check_pose_value, vec3)
+from .rotation import EulerXYZ
 from .validate import Strict
 from .yamlio import regular_file_problem
 
@@ -103,12 +104,12 @@ class JointsSpec(Strict):
 
 
 
-class ContactTargetSpec(Strict):
-    """A contact frame's fixed world pose and the wrench the environment applies to the robot
-    there (force at the contact point, world frame)."""
+class ContactTargetSpec(EulerXYZ):
+    """A contact frame's fixed world pose (``position_m``; ``euler_xyz_deg``, X-Y-Z Euler angles,
+    rotation.py) and the wrench the environment applies to the robot there (force at the contact
+    point, world frame)."""
 
     position_m: vec3(Length_m)
-    rpy_deg: vec3(Angle_deg) = (0.0, 0.0, 0.0)
     force_N: vec3(Force_N) | None = None
     moment_Nm: vec3(Moment_Nm) = (0.0, 0.0, 0.0)
     friction_coefficient: Friction | None = None

@@ -3,8 +3,8 @@
 Frames: every joint frame is placed in its parent's frame by ``origin_m`` (or ``length_m``, a
 shorthand for ``[0, 0, -length_m]``: at zero angles every limb hangs straight down, -z) and is
 parallel to the parent frame at zero angle; the joint rotates about ``axis`` (a unit vector in
-its own frame). Contacts are fixed frames on a joint's link, with an optional ``rpy_deg``
-(X-Y-Z Euler angles of the contact frame in that link frame). Every number is strict, finite and
+its own frame). Contacts are fixed frames on a joint's link, with an optional ``euler_xyz_deg``
+(X-Y-Z Euler angles of the contact frame in that link frame, config/rotation.py). Every number is strict, finite and
 within its quantity's range (quantities.py).
 
 Masses (optional, for problems with ``gravity``): a joint's ``mass_kg`` is the mass of the link it
@@ -22,6 +22,7 @@ from pydantic import Field, field_validator, model_validator
 
 from ..errors import InputError
 from .quantities import Angle_deg, Integer, Length_m, Mass_kg, PositiveLength_m, TorqueLimit_Nm, Vec3, vec2, vec3
+from .rotation import EulerXYZ
 from .validate import Strict, validate
 from .yamlio import Document, load_yaml
 
@@ -92,7 +93,7 @@ class SupportRectangle(Strict):
     width_m: PositiveLength_m
 
 
-class ContactSpec(_Placed):
+class ContactSpec(_Placed, EulerXYZ):
     name: str
     limb: str
     kind: Literal["sole", "palm"]
@@ -100,7 +101,6 @@ class ContactSpec(_Placed):
     # surface: position and orientation closure (6 rows), a wrench, a support rectangle;
     # point: position closure only (3 rows), a force (no moment), a friction cone
     closure: Literal["surface", "point"] = "surface"
-    rpy_deg: vec3(Angle_deg) = (0.0, 0.0, 0.0)
     support_rectangle: SupportRectangle | None = None
 
     @model_validator(mode="after")
@@ -198,7 +198,7 @@ class UrdfRobotFile(Strict):
     path: robots/.../x.urdf}`` (its data files, found through importlib.metadata: no machine
     path). ``base``: the link at the body pose (default: the URDF's root link). ``name``: default
     the URDF's robot name. A contact's ``parent`` names a URDF link (any link: one hung on a fixed
-    joint is folded into the moving link that carries it); ``origin_m``/``length_m`` and ``rpy_deg``
+    joint is folded into the moving link that carries it); ``origin_m``/``length_m`` and ``euler_xyz_deg``
     place the contact frame in that link's frame, as in a YAML robot.
     """
 

@@ -156,7 +156,7 @@ def load_robot(path, planar_ik: bool = False) -> Robot:
         while node != spec.base:
             chain.append(by_name[node].index)
             node = by_name[node].parent
-        rpy = np.radians(np.array(cs.rpy_deg, float))
+        rpy = np.radians(np.array(cs.euler_xyz_deg, float))
         R = np.array(spatial.euler_xyz(*rpy)).astype(float)
         sr = cs.support_rectangle
         contacts.append(Contact(cs.name, cs.limb, cs.kind, cs.parent, np.array(cs.offset_m, float), R, rpy,

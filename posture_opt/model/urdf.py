@@ -295,7 +295,7 @@ def _contacts(urdf, specs, place, index, parent_of, base, wrapper) -> tuple:
                           InputError(str(urdf.path), f"contacts[{i}].name", "a name of its own", f"'{cs.name}'"))
             continue
         body, R_bl, p_bl = place[cs.parent]
-        rpy = np.radians(np.array(cs.rpy_deg, float))
+        rpy = np.radians(np.array(cs.euler_xyz_deg, float))
         R_lc = np.array(spatial.euler_xyz(*rpy)).astype(float)
         R, p = _compose(R_bl, p_bl, R_lc, np.array(cs.offset_m, float))
         if not np.array_equal(R_bl, np.eye(3)):

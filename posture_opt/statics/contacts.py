@@ -9,7 +9,7 @@ Conventions (every quantity in the world frame {I} unless its name says otherwis
   which the environment may push on the robot. A surface contact (``closure: surface``) takes it
   from ``problem.f('fk')`` at the posture (the closure makes it the target's). A point contact
   (``closure: point``) closes its position only: its link frame may turn anywhere, so its cone
-  is about the environment's normal, the target frame's (the problem file's ``rpy_deg``,
+  is about the environment's normal, the target frame's (the problem file's ``euler_xyz_deg``,
   ``problem.contacts[k].R_world``): the same frame a surface contact has once closed.
   Soles: flat frames, n = +z (the ground pushes up). Palms: the frame is pitched -90 deg, its z
   axis points back along the hand, n = -x (the object pushes the palm backwards).
@@ -262,7 +262,7 @@ class PostureBatch:
 def point_normal_frames(problem) -> list[tuple[int, np.ndarray]]:
     """(contact index, R_world_target (3, 3)) of every point contact (``closure: point``): the frame
     whose +z is its normal in the statics. Its position closes, its orientation need not, so the
-    frame is the environment's (the problem file's rpy_deg), not the link's."""
+    frame is the environment's (the problem file's euler_xyz_deg), not the link's."""
     return [(k, np.array(t.R_world, float)) for k, (rc, t) in enumerate(zip(problem.robot.contacts, problem.contacts))
             if rc.closure == "point"]
 

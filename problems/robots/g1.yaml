@@ -34,5 +34,5 @@ contacts:
      support_rectangle: {length_m: 0.17, width_m: 0.05}}
   - {name: l_sole, limb: left_leg, kind: sole, parent: left_ankle_roll_link, origin_m: [0.035, 0, -0.035],
      support_rectangle: {length_m: 0.17, width_m: 0.05}}
-  - {name: r_palm, limb: right_arm, kind: palm, parent: right_rubber_hand, origin_m: [0.07, 0, 0], rpy_deg: [90, 0, 0]}
-  - {name: l_palm, limb: left_arm, kind: palm, parent: left_rubber_hand, origin_m: [0.07, 0, 0], rpy_deg: [-90, 0, 0]}
+  - {name: r_palm, limb: right_arm, kind: palm, parent: right_rubber_hand, origin_m: [0.07, 0, 0], euler_xyz_deg: [90, 0, 0]}
+  - {name: l_palm, limb: left_arm, kind: palm, parent: left_rubber_hand, origin_m: [0.07, 0, 0], euler_xyz_deg: [-90, 0, 0]}

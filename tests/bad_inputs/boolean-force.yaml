@@ -10,5 +10,5 @@ body_pose:
 contacts:
   r_sole: {position_m: [0.0, -0.08, 0.0], force_N: [80, on, 180]}
   l_sole: {position_m: [0.15, 0.08, 0.0], force_N: [80, 0, 180]}
-  r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], rpy_deg: [0, -90, 0], force_N: [-80, 0, 0]}
-  l_palm: {position_m: [0.5164213562, 0.20, 0.7085786438],  rpy_deg: [0, -90, 0], force_N: [-80, 0, 0]}
+  r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], euler_xyz_deg: [0, -90, 0], force_N: [-80, 0, 0]}
+  l_palm: {position_m: [0.5164213562, 0.20, 0.7085786438],  euler_xyz_deg: [0, -90, 0], force_N: [-80, 0, 0]}

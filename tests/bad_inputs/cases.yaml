@@ -13,7 +13,7 @@ boolean-upper.yaml: {expect: ["expected a number, found a boolean (yes)"], key: 
 boolean-force.yaml: {expect: ["expected a number, found a boolean (on)"], key: "contacts.r_sole.force_N[1]", line: 11}
 quoted-number.yaml: {expect: ["expected a number, found the string '0.75'"], key: body_pose.design.Pz.initial}
 short-vector.yaml: {expect: ["expected 3 numbers, found 2: [0.0, -0.08]"], key: contacts.r_sole.position_m, line: 11}
-long-vector.yaml: {expect: ["expected 3 numbers, found 4"], key: contacts.r_palm.rpy_deg}
+long-vector.yaml: {expect: ["expected 3 numbers, found 4"], key: contacts.r_palm.euler_xyz_deg}
 scalar-vector.yaml: {expect: ["expected a list of 3 numbers, found 0.15"], key: contacts.l_sole.position_m}
 four-errors.yaml:
   expect: ["expected a number, found the string 'high'", "expected 3 numbers, found 2", "a force component in [-1e6, 1e6] N, found 1e300",

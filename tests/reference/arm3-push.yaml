@@ -10,5 +10,5 @@ body_pose:
     Pz: {lower: 0.3,  upper: 0.5, unit: m, initial: 0.45}
   fixed: {Py: 0.0, Rx: 0.0, Ry: 0.0, Rz: 0.0}
 contacts:
-  palm: {position_m: [0.6, 0.0, 0.5], rpy_deg: [0, -90, 0], force_N: [-80, 0, 0]}
+  palm: {position_m: [0.6, 0.0, 0.5], euler_xyz_deg: [0, -90, 0], force_N: [-80, 0, 0]}
 objective: {kind: min_remaining_torque}

@@ -21,7 +21,7 @@ body_pose:
 contacts:
   r_sole: {position_m: [0.049245, -0.118506, 0.0], force_N: [20, 0, 163.5]}
   l_sole: {position_m: [0.049245, 0.118506, 0.0], force_N: [20, 0, 163.5]}
-  r_palm: {position_m: [0.413937, -0.094654, 0.87035], rpy_deg: [87.311715, 8.964745, -1.04981], force_N: [-20, 0, 0]}
-  l_palm: {position_m: [0.413937, 0.094664, 0.87035], rpy_deg: [-87.311715, 8.964745, 1.04981], force_N: [-20, 0, 0]}
+  r_palm: {position_m: [0.413937, -0.094654, 0.87035], euler_xyz_deg: [87.311715, 8.964745, -1.04981], force_N: [-20, 0, 0]}
+  l_palm: {position_m: [0.413937, 0.094664, 0.87035], euler_xyz_deg: [-87.311715, 8.964745, 1.04981], force_N: [-20, 0, 0]}
 objective: {kind: rate_of_remaining_torque, sense: maximize}
 constraints: [torque_limits, ik_exists]

@@ -17,10 +17,10 @@ joints:
   locked: {r_wrist_pitch: 0, l_wrist_pitch: 0}
 
 contacts:
-  r_sole: {position_m: [0.0, -0.08, 0.0],  rpy_deg: [0, 0, 0],   friction_coefficient: 0.6}
-  l_sole: {position_m: [0.15, 0.08, 0.0],  rpy_deg: [0, 0, 0],   friction_coefficient: 0.6}
-  r_palm: {position_m: [0.45, -0.20, 0.70], rpy_deg: [0, -90, 0], friction_coefficient: 0.5}
-  l_palm: {position_m: [0.45, 0.20, 0.70],  rpy_deg: [0, -90, 0], friction_coefficient: 0.5}
+  r_sole: {position_m: [0.0, -0.08, 0.0],  euler_xyz_deg: [0, 0, 0],   friction_coefficient: 0.6}
+  l_sole: {position_m: [0.15, 0.08, 0.0],  euler_xyz_deg: [0, 0, 0],   friction_coefficient: 0.6}
+  r_palm: {position_m: [0.45, -0.20, 0.70], euler_xyz_deg: [0, -90, 0], friction_coefficient: 0.5}
+  l_palm: {position_m: [0.45, 0.20, 0.70],  euler_xyz_deg: [0, -90, 0], friction_coefficient: 0.5}
 
 forces: equilibrium
 statics:

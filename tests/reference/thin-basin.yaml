@@ -29,10 +29,10 @@ body_pose:
   fixed: {Py: 0.0, Rx: 0.0, Rz: 0.0}
 
 contacts:
-  r_sole: {position_m: [0.0, -0.08, 0.0],        rpy_deg: [0, 0, 0],   force_N: [120, 0, 180]}
-  l_sole: {position_m: [0.15, 0.08, 0.0],        rpy_deg: [0, 0, 0],   force_N: [120, 0, 180]}
-  r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], rpy_deg: [0, -90, 0], force_N: [-120, 0, 0]}
-  l_palm: {position_m: [0.5164213562, 0.20, 0.7085786438],  rpy_deg: [0, -90, 0], force_N: [-120, 0, 0]}
+  r_sole: {position_m: [0.0, -0.08, 0.0],        euler_xyz_deg: [0, 0, 0],   force_N: [120, 0, 180]}
+  l_sole: {position_m: [0.15, 0.08, 0.0],        euler_xyz_deg: [0, 0, 0],   force_N: [120, 0, 180]}
+  r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], euler_xyz_deg: [0, -90, 0], force_N: [-120, 0, 0]}
+  l_palm: {position_m: [0.5164213562, 0.20, 0.7085786438],  euler_xyz_deg: [0, -90, 0], force_N: [-120, 0, 0]}
 
 objective: {kind: torque_ratio_std, sense: minimize}
 
