@@ -1,5 +1,5 @@
 """Sub-commands of the CLI; each module has ``register(subparsers)`` setting ``func``."""
 
-from . import compare, evaluate, export_urdf, reproduce, solve, statics, sweep, trajectory, validate
+from . import compare, evaluate, export_urdf, inspect, reproduce, solve, statics, sweep, targets, trajectory, validate
 
-COMMANDS = [evaluate, validate, solve, compare, reproduce, trajectory, statics, sweep, export_urdf]
+COMMANDS = [evaluate, validate, solve, compare, reproduce, trajectory, statics, sweep, export_urdf, inspect, targets]
