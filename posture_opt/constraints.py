@@ -287,10 +287,29 @@ def limb_reasons(problem, ev: dict, i: int = 0) -> list[tuple[int, list[str]]]:
         if not abs(lat) <= tol:
             reasons.append(f"lateral mismatch {lat:.4g} m")
         if not ex <= tol:
-            reasons.append(f"a joint {np.degrees(ex):.4g} deg past its position limit")
+            reasons.append(limit_reason(problem.robot, k, np.atleast_2d(ev["q"])[i], tol) if "q" in ev
+                           else f"a joint {np.degrees(ex):.4g} deg past its position limit")
         if reasons:
             out.append((k, reasons))
     return out
+
+
+def limit_reason(robot, k: int, q: np.ndarray, tol: float) -> str:
+    """The joint of contact k's chain furthest past a position limit at the IK's angles q (n,)
+    [rad], in words: its name, the angle the IK asks of it, the limit it passes, and by how much."""
+    worst = None
+    for i in robot.contacts[k].chain:
+        lim = robot.joints[i].limits_rad
+        if lim is None:
+            continue
+        over, side = max((lim[0] - q[i], "lower"), (q[i] - lim[1], "upper"))
+        if over > tol and (worst is None or over > worst[0]):
+            worst = (over, i, side, lim[0] if side == "lower" else lim[1])
+    if worst is None:
+        return "a joint past its position limit"
+    over, i, side, bound = worst
+    return (f"joint '{robot.joints[i].name}' asked for {np.degrees(q[i]):.4g} deg, past its {side} limit "
+            f"{np.degrees(bound):.4g} deg by {np.degrees(over):.4g} deg")
 
 
 def torque_within(problem, tau_Nm: np.ndarray) -> np.ndarray:

@@ -233,7 +233,7 @@ def _sample(problem, profile, t, s, sd, sdd, design, pose, pose_dot, L, design_o
     robot = problem.robot
     for k in range(n):
         marks = []
-        row = {key: ev[key][k] for key in ("reach_margin", "lateral_error_m", "limit_excess_rad")}
+        row = {key: ev[key][k] for key in ("reach_margin", "lateral_error_m", "limit_excess_rad")} | {"q": q[k]}
         for u in unreachable_limbs(problem, row):
             marks.append(f"unreachable:{u['limb']}")
             margin = float(row["reach_margin"][[c.name for c in robot.contacts].index(u["contact"])])
