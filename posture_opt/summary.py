@@ -51,7 +51,7 @@ def joints_list(problem, q, tau, with_torques: bool = True) -> list[dict]:
         rows.append({
             "number": j.number,
             "name": j.name,
-            "angle_deg": float(np.degrees(q[j.index])) if q is not None else None,
+            "angle_deg": float(np.degrees(q[j.index])) if q is not None and np.isfinite(q[j.index]) else None,
             "torque_Nm": float(tau[j.index]) if (with_torques and tau is not None) else None,
             "torque_max_Nm": j.torque_max_Nm,
         })
@@ -81,7 +81,8 @@ def posture_summary(problem, design) -> dict:
         "design": design_dict(problem, design),
         "ik_ok": ok,
         "unreachable": bad,
-        "joints": joints_list(problem, ev["q"] if ok else None, ev["tau_Nm"], with_torques=ok),
+        # where a limb is not reached, the angles are where the IK stopped (past a limit, or not closed)
+        "joints": joints_list(problem, ev["q"], ev["tau_Nm"], with_torques=ok),
         "metrics": metrics_dict(ev["metrics"]) if ok else None,
         "objective": objective_dict(problem, ev["objective"][0] if ok else None),
         "feasible": bool(viol.feasible[0]),

@@ -1,7 +1,8 @@
 """``posture-opt evaluate PROBLEM [--pose Px=..,Pz=..,Ry=..] [--json]``.
 
 IK joint angles, the torques, their limits and the four metrics at the problem's initial pose
-or the given one. An unreachable pose names the limb and exits 2 (the JSON still printed).
+or the given one. An unreachable pose names the limb and why (the joint past its limit, with the
+angle asked and the limit) and exits 2; the JSON is still printed, its angles where the IK stopped.
 """
 
 from __future__ import annotations
