@@ -206,8 +206,8 @@ def test_full_disk_during_trajectory(tmp_path, capsys, monkeypatch):
     assert _leftovers(tmp_path) == [] and not out.exists()
 
 
-def test_validate_prints_the_problems_warnings(problem_copy, capsys):
-    """validate: a problem that loads but starts from an unreachable pose is 'ok' with a warning in words."""
+def test_validate_refuses_an_unreachable_initial_pose(problem_copy, capsys):
+    """validate: a problem that loads but starts from an unreachable pose is an error (exit 2), in words."""
     path = problem_copy / "paper-case1.yaml"
     text = path.read_text()
     old = "Px: {lower: 0.0,  upper: 0.15, unit: m,   initial: 0.075}"
@@ -215,5 +215,6 @@ def test_validate_prints_the_problems_warnings(problem_copy, capsys):
     path.write_text(text.replace(old, "Px: {lower: -0.60, upper: 0.15, unit: m, initial: -0.55}"))
     code = main(["validate", str(path)])
     out, err = capsys.readouterr()
-    assert code == 0 and "ok (problem)" in out
-    assert "warning:" in err and "the initial pose" in err and "is not reachable" in err
+    assert code == 2 and "ok (problem)" not in out and "Traceback" not in err
+    assert err.startswith(f"error: {path}:") and "key 'body_pose.design'" in err
+    assert "the initial pose (Px=-0.55, Pz=0.75, Ry_deg=0) is not reachable" in err and "left_arm (l_palm)" in err

@@ -35,10 +35,14 @@ def check_file(path: str) -> str:
 
         load_robot(path)  # any tree: where the planar IK does not fit, problems take the numerical one
     elif kind == "problem":
-        from ..config.warnings import problem_warnings
+        from ..config.warnings import initial_pose_error, problem_warnings
         from ..problem import load_problem
 
-        for w in problem_warnings(load_problem(path)):  # loads, but probably not what was meant
+        problem = load_problem(path)
+        error = initial_pose_error(problem)  # every solver starts at the initial posture: it must close
+        if error is not None:
+            raise error
+        for w in problem_warnings(problem):  # loads, but probably not what was meant
             print(f"warning: {w}", file=sys.stderr)
     elif kind == "solver":
         from ..backends.registry import load_profile

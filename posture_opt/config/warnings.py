@@ -5,7 +5,8 @@ returns one sentence per warning, each naming the file (and the key and line whe
 one), in the form of the error messages, without the ``error:`` prefix:
 
 - the initial pose (the design variables' ``initial`` values) is not reachable: the IK misses a
-  contact there, so no torque, metric or objective exists at the start of every solver;
+  contact there, so no torque, metric or objective exists at the start of every solver (``validate``
+  makes it an error: ``initial_pose_error``);
 - a contact's ``force_N`` or ``moment_Nm`` is given under ``forces: equilibrium``, where the
   contact wrenches are solved from statics: the file's values are ignored.
 """
@@ -22,6 +23,24 @@ def problem_warnings(problem) -> list[str]:
     if problem.forces == "equilibrium":
         out += _ignored_wrenches(doc)
     return out
+
+
+def initial_pose_error(problem):
+    """An InputError (file, ``body_pose.design``, line) when the IK does not close every contact
+    within the joint limits at the initial pose, else None: ``validate`` refuses such a problem."""
+    from ..errors import InputError
+    from ..summary import posture_summary
+
+    s = posture_summary(problem, problem.initial_design)
+    if not s["unreachable"]:
+        return None
+    doc = load_yaml(problem.path)
+    pose = ", ".join(f"{k}={v:g}" for k, v in s["design"].items())
+    limbs = "; ".join(f"{u['limb']} ({u['contact']}): {u['reason']}" for u in s["unreachable"])
+    return InputError(str(doc.path), "body_pose.design", "an initial pose where the IK closes every contact within "
+                      "the joint limits (every solver starts there; posture-opt targets prints reachable contact "
+                      "frames)", f"the initial pose ({pose}) is not reachable: {limbs}",
+                      doc.line(("body_pose", "design")))
 
 
 def _unreachable_initial_pose(problem, doc) -> list[str]:
