@@ -52,6 +52,7 @@ class IKSetup:
     seed_q: np.ndarray = field(repr=False)  # (n,) [rad] the numerical IK's start (the initial posture)
     seed_open: tuple[str, ...] = ()  # contacts the seed search did not close at the initial pose
     designed: tuple[int, ...] = ()  # indices of the designed joints, in design order (q_fix: their initial values)
+    auto: object = None  # redundancy.AutoChoice under redundancy: auto (its locks are in locked and q_fix), else None
 
 
 def choose_ik(doc, spec, robot: Robot, design, fixed_pose, targets, pose_expr) -> IKSetup:
@@ -74,6 +75,11 @@ def choose_ik(doc, spec, robot: Robot, design, fixed_pose, targets, pose_expr) -
             q_fix[v.joint] = v.initial
     in_chains = {i for c in robot.contacts for i in c.chain}
     locked |= {j.index for j in robot.joints if j.index not in in_chains and j.index not in designed}
+    auto = None
+    if spec.redundancy == "auto":
+        auto = _auto_locks(doc, spec, robot, design, fixed_pose, targets, q_fix, locked | set(designed))
+        q_fix[list(auto.locked_rad)] = list(auto.locked_rad.values())
+        locked |= set(auto.locked_rad)
     chains, owner = [], {}
     for c in robot.contacts:
         free = tuple(i for i in c.chain if i not in locked and i not in designed)
@@ -102,7 +108,20 @@ def choose_ik(doc, spec, robot: Robot, design, fixed_pose, targets, pose_expr) -
         seed, open_contacts = ik_numeric.solve_seed(
             robot, chains, np.asarray(fixed_pose, float), {t.name: (t.position_m, t.R_world) for t in targets},
             q_fix, start, float(spec.tolerance))
-    return IKSetup(method, plans, tuple(chains), q_fix, tuple(sorted(locked)), seed, tuple(open_contacts), designed)
+    return IKSetup(method, plans, tuple(chains), q_fix, tuple(sorted(locked)), seed, tuple(open_contacts), designed,
+                   auto)
+
+
+def _auto_locks(doc, spec, robot, design, fixed_pose, targets, q_fix, held):
+    """``redundancy: auto``'s locked joints (redundancy.py); a chain it cannot square: an InputError."""
+    from . import redundancy
+
+    try:
+        return redundancy.choose(robot, design, fixed_pose, targets, q_fix, held, float(spec.tolerance))
+    except redundancy.NoChoice as exc:
+        raise doc.error(("redundancy",), "a problem whose redundant chains some choice of locked joints closes "
+                        "(or joints.locked / joints.design chosen by hand: posture-opt inspect lists candidates)",
+                        str(exc)) from None
 
 
 def _check_square(doc, robot: Robot, chains, targets, design, pose_expr, q_fix) -> None:

@@ -24,8 +24,9 @@ def kind_of(doc) -> str | None:
     return None
 
 
-def check_file(path: str) -> str:
-    """Validate one file fully; returns its kind; raises InputError."""
+def check_file(path: str, notes: list | None = None) -> str:
+    """Validate one file fully; returns its kind; raises InputError. ``notes``: gets what a
+    problem's ``redundancy: auto`` chose, in sentences."""
     from ..config.yamlio import load_yaml  # yaml and pydantic: imported here, not at --help
 
     doc = load_yaml(path)
@@ -44,6 +45,8 @@ def check_file(path: str) -> str:
             raise error
         for w in problem_warnings(problem):  # loads, but probably not what was meant
             print(f"warning: {w}", file=sys.stderr)
+        if notes is not None and problem.ik is not None and problem.ik.auto is not None:
+            notes += auto_notes(problem)
     elif kind == "solver":
         from ..backends.registry import load_profile
 
@@ -54,12 +57,31 @@ def check_file(path: str) -> str:
     return kind
 
 
+def auto_notes(problem) -> list[str]:
+    """What ``redundancy: auto`` locked and why, and the joints.locked line that keeps the choice."""
+    auto = problem.ik.auto
+    if not auto.locked_rad:
+        return ["redundancy: auto locked nothing: every contact chain is square with the file's joints"]
+    locked = {**{k: float(v) for k, v in _file_locked(problem).items()}, **auto.locked_deg(problem.robot)}
+    keep = ", ".join(f"{k}: {round(v, 2) + 0.0:g}" for k, v in locked.items())
+    return ([f"redundancy: auto {n}" for n in auto.notes]
+            + [f"to keep this choice, replace redundancy: auto by joints: {{locked: {{{keep}}}}}"])
+
+
+def _file_locked(problem) -> dict:
+    data = problem._source.data if problem._source is not None else {}
+    return dict(((data.get("joints") or {}).get("locked") or {}))
+
+
 def run(args) -> int:
     status = 0
     for path in args.files:
         try:
-            kind = check_file(path)
+            notes: list[str] = []
+            kind = check_file(path, notes)
             print(f"{path}: ok ({kind})")
+            for note in notes:
+                print(f"  note: {note}")
         except InputError as exc:
             print(f"error: {exc}", file=sys.stderr)
             status = 2

@@ -176,6 +176,9 @@ class ProblemFile(Strict):
     # which IK closes the contacts: auto (the analytic planar IK where the robot and problem fit
     # it, else the numerical one), planar (refused where it does not fit), numerical (always)
     ik: Literal["auto", "planar", "numerical"] = "auto"
+    # auto: lock the joints that make every contact chain square by posture_opt/redundancy.py's
+    # rule (after joints.locked and joints.design); absent: the file's joints must do it
+    redundancy: Literal["auto"] | None = None
 
     @field_validator("robot")
     @classmethod
