@@ -6,10 +6,14 @@ The rule, after the file's own ``joints.locked`` and ``joints.design`` (never ov
    angle (ik_numeric.nominal_q: 0, or mid-range where 0 lies within 10 % of a limit): the IK
    solves each chain alone.
 2. A chain with k more free joints F than the closure rows R they and the design variables move
-   (ik_choice.py) is solved at the initial pose with all of F free (the IK's Levenberg-Marquardt
-   from the nominal posture: q0), and every k-subset L of F whose removal leaves R moved is
-   scored: L locked at its q0 angles (rounded to 0.01 deg), the square chain F \\ L solved
-   at each sample design by the IK's Levenberg-Marquardt from q0, and the score is the pair
+   (ik_choice.py) is closed at the initial pose with all of F free, nearest mid-range:
+
+       q0 = argmin sum_i ((q_i - mid_i) / (upper_i - lower_i))^2   subject to r_c(q) = 0, limits
+
+   (the classic joint-limit-avoidance criterion; IPOPT from the IK's seed search), and every
+   k-subset L of F whose removal leaves R moved is scored: L locked at its q0 angles (rounded to
+   0.01 deg), the square chain F \\ L solved at each sample design by the IK's 30
+   Levenberg-Marquardt steps from q0 (as the problem's IK will), and the score is the pair
    (how many samples it closes within the joint limits, the least smallest singular value of its
    closure Jacobian J[R, F \\ L] over those samples; model/chains.py), compared in that order:
    the lock that keeps most of the design box reachable, then the best conditioned (ties: the first
@@ -178,10 +182,10 @@ def _score_text(score, n: int) -> str:
 
 
 def _initial_posture(robot, contact, target, free, sample0, nominal, tolerance) -> np.ndarray:
-    """(n,) [rad] the redundant chain closed at the initial pose, nearest the nominal posture:
-    the IK's seed search (a continuation from the nominal posture, ik_numeric.solve_seed), then
-    min ||x - x_nominal||^2 subject to the closure rows r_c(x) = 0 and the limits, by IPOPT from
-    there (the search alone drifts along the chain's free direction: mirrored arms end apart)."""
+    """(n,) [rad] the redundant chain closed at the initial pose nearest mid-range (module
+    docstring): the IK's seed search (a continuation from the nominal posture,
+    ik_numeric.solve_seed), then IPOPT from there (the search alone drifts along the chain's free
+    direction: mirrored arms end apart)."""
     pose0, qf0 = sample0
     start = np.where(np.isin(np.arange(robot.n_joints), free), nominal, qf0)
     chain = ik_numeric.ChainIK(contact.name, free, contact.closure)
