@@ -262,8 +262,8 @@ def test_a_plane_out_of_reach_exits_3(capsys):
 # ---- redundancy: auto ------------------------------------------------------------------------------
 def _g1_auto(folder):
     path = folder / "g1-push-fixed.yaml"
-    edit(path, "joints:\n  locked: {waist_yaw_joint: 0, waist_roll_joint: 0, waist_pitch_joint: 0, left_wrist_roll_joint: 0,"
-               "\n           right_wrist_roll_joint: 0}", "redundancy: auto")
+    edit(path, "joints:\n  locked: {waist_yaw_joint: 0, waist_roll_joint: 0, waist_pitch_joint: 0, "
+               "left_wrist_roll_joint: 0,\n           right_wrist_roll_joint: 0}", "redundancy: auto")
     return path
 
 
@@ -277,7 +277,8 @@ def test_redundancy_auto_on_the_g1(problem_copy, capsys):
     assert code == 0, err
     notes = [line.strip()[len("note: "):] for line in out.splitlines() if line.strip().startswith("note: ")]
     assert len(notes) == 4 and "waist_yaw_joint at 0 deg" in notes[0] and "each in several contact chains" in notes[0]
-    assert "contact 'r_palm' had 7 free joints for 6 closure rows" in notes[1] and "sample designs reachable" in notes[1]
+    assert "contact 'r_palm' had 7 free joints for 6 closure rows" in notes[1]
+    assert "sample designs reachable" in notes[1]
     keep = notes[-1].split("replace redundancy: auto by ")[1]
     locked = yaml.safe_load(keep)["joints"]["locked"]
     arm = {k: v for k, v in locked.items() if not k.startswith("waist")}

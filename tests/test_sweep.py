@@ -90,7 +90,8 @@ def test_from_dict_has_the_files_messages(problem_copy):
 def test_bad_params_are_input_errors(files, tmp_path):
     text = files["text"]
     for bad, fragment in ((text.replace("$box_z_m]", "$nope]", 1), "nope"),
-                          (text.replace("euler_xyz_deg: [0, -90, 0]", "euler_xyz_deg: [0, $box_z_m, 0]", 1), "may stand only"),
+                          (text.replace("euler_xyz_deg: [0, -90, 0]", "euler_xyz_deg: [0, $box_z_m, 0]", 1),
+                           "may stand only"),
                           (text.replace("box_x_m: 0.5164213562", "box_x_m: yes"), "finite number")):
         path = tmp_path / "bad.yaml"
         path.write_text(bad)

@@ -72,7 +72,7 @@ def inspect_dict(src, q: np.ndarray, reports) -> dict:
         "contacts": [{"name": c.name, "limb": c.limb, "kind": c.kind, "closure": c.closure, "joint": c.parent,
                       "rows": c.n_closure_rows} for c in robot.contacts],
         "posture_deg": {n: math.degrees(x) for n, x in zip(names, q)},
-        "held": sorted(src.held_deg, key=names.index),
+        "held": sorted(src.held_deg, key=names.index), "redundancy_auto": src.auto,
         "chains": [_chain_dict(robot, r) for r in reports],
     }
     if not robot.contacts:
@@ -146,6 +146,8 @@ def _posture_line(d: dict) -> str:
     text = "chains at the posture: every joint at 0" + (f" except {', '.join(off)} (deg)" if off else "")
     if d["held"]:
         text += f"; held by the problem (out of the chains): {', '.join(d['held'])}"
+    if d["redundancy_auto"]:
+        text += "; the problem's redundancy: auto locks more when it loads (posture-opt validate says which)"
     return text
 
 

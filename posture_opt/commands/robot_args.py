@@ -27,6 +27,7 @@ class RobotSource:
     problem: Path | None = None  # the problem file the robot was named by, else None
     held_deg: dict = field(default_factory=dict)  # joint name -> angle [deg] a problem locks (designed: initial)
     pose0: np.ndarray | None = None  # a problem's initial body pose (6,) [m, rad]
+    auto: bool = False  # the problem says redundancy: auto (it locks more joints when it loads)
 
 
 def load_robot_source(path: str, problems: bool = False) -> RobotSource:
@@ -85,7 +86,7 @@ def _problem_robot(path, doc) -> RobotSource:
     bp = spec.body_pose
     pose = [bp.design[k].initial if k in bp.design else bp.fixed[k] for k in POSE_KEYS]
     pose0 = np.array([math.radians(v) if k[0] == "R" else v for k, v in zip(POSE_KEYS, pose)], float)
-    return RobotSource(robot, None, Path(path), held, pose0)
+    return RobotSource(robot, None, Path(path), held, pose0, spec.redundancy == "auto")
 
 
 def parse_joint_angles(robot, text: str | None, flag: str = "--q") -> dict[int, float]:
@@ -109,9 +110,10 @@ def parse_joint_angles(robot, text: str | None, flag: str = "--q") -> dict[int, 
     return out
 
 
-def parse_body_pose(text: str | None, flag: str = "--pose") -> np.ndarray:
-    """``Px=..,Pz=..,Ry=..`` (m and deg; unnamed components 0) -> pose (6,) [m, rad]."""
-    pose = np.zeros(6)
+def parse_body_pose(text: str | None, flag: str = "--pose", base=None) -> np.ndarray:
+    """``Px=..,Pz=..,Ry=..`` (m and deg; unnamed components those of ``base`` (6,) [m, rad], or 0)
+    -> pose (6,) [m, rad]."""
+    pose = np.zeros(6) if base is None else np.array(base, float)
     seen = set()
     for key, value in _items(text, flag):
         key = key[:-4] if key.endswith("_deg") else key

@@ -4,7 +4,8 @@ Every contact frame of the robot at a posture, printed as a problem file's ``con
 (``position_m``, ``euler_xyz_deg``: X-Y-Z Euler angles, config/rotation.py), ready to paste;
 ``--json`` gives them unrounded, with the rotation matrices.
 
-The posture: the body pose ``--pose`` (m, deg; unnamed components 0) and the joint angles: every
+The posture: the body pose ``--pose`` (m, deg; unnamed components 0, or a problem file's initial
+pose) and the joint angles: every
 joint at 0 (or at its nearer limit where 0 is outside), a problem file's locked and designed
 joints at their angles, ``--q`` over both. With ``--fit-plane`` the command first moves the
 joints of the named contacts' chains to the posture nearest that one that lays those contacts
@@ -33,7 +34,7 @@ def register(sub) -> None:
     p = sub.add_parser("targets", help="contact frames at a posture as problem-file lines; fit hands flat on a plane")
     p.add_argument("robot", help="robot YAML or URDF wrapper (with contact frames), or a problem file (its robot, "
                    "locked joints and initial body pose)")
-    p.add_argument("--pose", help="body pose, e.g. Pz=0.72,Ry=5 (m, deg; the others 0, or a problem's initial pose)")
+    p.add_argument("--pose", help="body pose, e.g. Pz=0.72,Ry=5 (m, deg; the others 0, or a problem's initial ones)")
     p.add_argument("--q", help="joint angles, e.g. left_knee_joint=55 (deg); the others 0 (or their nearer limit)")
     p.add_argument("--fit-plane", action="append", default=[], metavar="[C1,C2:]AXIS=VALUE",
                    help="lay contacts (default: the palms) flat on the plane AXIS = VALUE m, near the posture "
@@ -53,7 +54,7 @@ def run(args) -> int:
     if not robot.contacts:
         raise InputError(str(args.robot), "contacts", "a robot with contact frames (a URDF names them in a wrapper "
                          "YAML: README 'Bring your own URDF')", "none")
-    pose = src.pose0.copy() if src.pose0 is not None and not args.pose else parse_body_pose(args.pose)
+    pose = parse_body_pose(args.pose, base=src.pose0)
     q = zero_posture(robot)
     for name, value in src.held_deg.items():
         q[robot.joint(name).index] = math.radians(value)
@@ -72,7 +73,7 @@ def run(args) -> int:
             raise InputError("command line", "--fit-plane", "a plane the body origin is off, each contact on one "
                              "plane", str(exc)) from None
         if not fit.ok:
-            _report_failure(robot, pose, fit, planes)
+            _report_failure(robot, pose, fit, planes, _points(robot, args.at, planes))
             return 3
         q = fit.q
     data = targets_dict(robot, pose, q, fit)
@@ -146,16 +147,17 @@ def _names(robot, text, flag):
     return out
 
 
-def _report_failure(robot, pose, fit, planes) -> None:
+def _report_failure(robot, pose, fit, planes, points) -> None:
     from ..model.placement import contact_frames
 
     T = contact_frames(robot, pose, fit.q)
     parts = []
     for pl in planes:
         for c in pl.contacts:
-            gap = T[c][pl.axis, 3] - pl.value_m
             tilt = np.degrees(np.arccos(np.clip(abs(T[c][pl.axis, 2]), 0.0, 1.0)))
-            parts.append(f"{c} {gap:+.4g} m off the plane, its z axis {tilt:.3g} deg from the normal")
+            where = (f"{np.linalg.norm(T[c][:3, 3] - points[c]):.4g} m from its --at point" if c in points
+                     else f"{T[c][pl.axis, 3] - pl.value_m:+.4g} m off the plane")
+            parts.append(f"{c} {where}, its z axis {tilt:.3g} deg from the normal")
     print(f"error: no posture within the joint limits lays {', '.join(c for pl in planes for c in pl.contacts)} flat "
           f"on the plane{'s' if len(planes) > 1 else ''} (IPOPT: {fit.status}; the nearest: {'; '.join(parts)}): "
           "move the body (--pose) or the plane", file=sys.stderr)

@@ -196,16 +196,19 @@ class UrdfRobotFile(Strict):
     wrapper gives what URDF lacks: the contact frames. ``urdf``: the URDF's path, relative to this
     file, or a file inside an installed Python distribution, ``{package: example-robot-data,
     path: robots/.../x.urdf}`` (its data files, found through importlib.metadata: no machine
-    path). ``base``: the link at the body pose (default: the URDF's root link). ``name``: default
-    the URDF's robot name. A contact's ``parent`` names a URDF link (any link: one hung on a fixed
-    joint is folded into the moving link that carries it); ``origin_m``/``length_m`` and ``euler_xyz_deg``
-    place the contact frame in that link's frame, as in a YAML robot.
+    path); ``urdf:`` alone is a wrapper too, which ``posture-opt inspect`` reads to list the
+    tree's ends, where contacts go. ``base``: the link at the body pose (default: the URDF's root
+    link). ``name``: default the URDF's robot name. A contact's ``parent`` names a URDF link (any
+    link: one hung on a fixed joint is folded into the moving link that carries it);
+    ``origin_m``/``length_m`` and ``euler_xyz_deg`` place the contact frame in that link's frame,
+    as in a YAML robot.
     """
 
     urdf: Annotated[str, Field(min_length=1)] | UrdfPackageRef
     name: str | None = None
     base: str | None = None
-    contacts: list[ContactSpec] = Field(min_length=1)
+    # none yet: a wrapper that only names the URDF, for posture-opt inspect (a problem needs contacts)
+    contacts: list[ContactSpec] = Field(default_factory=list)
 
 
 def is_urdf_wrapper(doc: Document) -> bool:
