@@ -67,7 +67,7 @@ def contacts_table(problem) -> Table:
         if c.closure == "point":  # a force only
             m = "none (point contact)"
         rows.append((c.name, c.limb, f"({pos})", f"({rpy})", f, m))
-    return Table(("Contact", "Limb", "Position [m]", "Roll, pitch, yaw [deg]", "Force on robot [N]", "Moment [Nm]"),
+    return Table(("Contact", "Limb", "Position [m]", "Euler X-Y-Z [deg]", "Force on robot [N]", "Moment [Nm]"),
                  tuple(rows), "llllll", "Contacts, fixed in the world, and the fixed wrenches", key="contacts")
 
 
