@@ -374,3 +374,19 @@ def test_one_convention_for_pose_and_targets(g1_robot):
     for name in T:
         np.testing.assert_allclose(T[name][:3, :3], R_body @ T0[name][:3, :3], atol=1e-12)
     assert math.isclose(placement.euler_xyz_deg(R_body)[1], -35.0, abs_tol=1e-9)
+
+
+def test_simple_humanoid_wrapper_and_what_inspect_shows_of_its_urdf(capsys):
+    """The shipped wrapper's contacts load (mirror-image palms), the waist serves both arms, and the
+    URDF's left-side limits sit one joint down the chain from the right's, as its header says."""
+    code, out, _ = run_cli(capsys, "inspect", PROBLEMS / "robots" / "simple_humanoid.yaml", "--json")
+    assert code == 0
+    d = json.loads(out)
+    assert [c["name"] for c in d["contacts"]] == ["r_sole", "l_sole", "r_palm", "l_palm"]
+    assert d["mass_kg"] == pytest.approx(130.8, abs=1e-9)
+    arm = next(c for c in d["chains"] if c["contact"] == "r_palm")
+    assert set(arm["shared"]) == {"WAIST_P", "WAIST_R", "CHEST"} and arm["extra"] == 1
+    lim = {j["name"]: j["limits_deg"] for j in d["joints"]}
+    assert lim["LLEG_KNEE"] == pytest.approx(lim["RLEG_HIP_Y"])
+    assert lim["LLEG_HIP_P"] == pytest.approx(lim["RLEG_HIP_R"])
+    assert lim["LARM_ELBOW"] == pytest.approx(lim["RARM_SHOULDER_Y"])
