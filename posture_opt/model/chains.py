@@ -20,9 +20,9 @@ to the rows and the free joints,
     J = d r_c,rows / d q_F (q),   sigma_min(J),   cond(J) = sigma_max / sigma_min
 
 sigma_min is the slowest the contact frame can move in its worst direction per radian of joint
-motion (0: singular, the IK cannot close every row near q). The singular values do not depend
-on the body pose (a rotation of the world leaves them as they are), so a chain is judged at q
-alone. A redundant chain's *candidates* are the k-subsets L of F (k = |F| - |rows|) whose
+motion (0: singular, the IK cannot close every row near q). The chain is judged with the body at
+the origin, upright (with all 6 rows, a turn of the body leaves the singular values as they are;
+a planar chain's 3 rows are its plane's only while the body keeps the plane). A redundant chain's *candidates* are the k-subsets L of F (k = |F| - |rows|) whose
 removal keeps every row moved, ranked by sigma_min of J over F without L, largest first.
 """
 
