@@ -22,8 +22,9 @@ to the rows and the free joints,
 sigma_min is the slowest the contact frame can move in its worst direction per radian of joint
 motion (0: singular, the IK cannot close every row near q). The chain is judged with the body at
 the origin, upright (with all 6 rows, a turn of the body leaves the singular values as they are;
-a planar chain's 3 rows are its plane's only while the body keeps the plane). A redundant chain's *candidates* are the k-subsets L of F (k = |F| - |rows|) whose
-removal keeps every row moved, ranked by sigma_min of J over F without L, largest first.
+a planar chain's 3 rows are its plane's only while the body keeps the plane). A redundant
+chain's *candidates* are the k-subsets L of F (k = |F| - |rows|) whose removal keeps every row
+moved, ranked by sigma_min of J over F without L, largest first.
 """
 
 from __future__ import annotations
