@@ -69,7 +69,10 @@ def auto_notes(problem) -> list[str]:
 
 
 def _file_locked(problem) -> dict:
-    data = problem._source.data if problem._source is not None else {}
+    """The problem file's own joints.locked (name -> deg)."""
+    from ..config.yamlio import load_yaml
+
+    data = load_yaml(problem.path).data
     return dict(((data.get("joints") or {}).get("locked") or {}))
 
 
