@@ -1,5 +1,5 @@
 """Batch evaluation of the paper cases' ``evaluate`` Function: today's evaluate_batch against
-posture_opt.fastcall's buffers (interpreted) and compiled library, in one process.
+posture_opt.numerics.fastcall's buffers (interpreted) and compiled library, in one process.
 
     python benchmarks/bench_fastcall.py [--out reports/bench/fastcall.md] [--reps 5]
 
@@ -26,9 +26,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from posture_opt import fastcall  # noqa: E402
-from posture_opt.fastcall import BLOCK, BatchCaller, compile_function  # noqa: E402
-from posture_opt.problem import load_problem  # noqa: E402
+from posture_opt.numerics import fastcall  # noqa: E402
+from posture_opt.numerics.fastcall import BLOCK, BatchCaller, compile_function  # noqa: E402
+from posture_opt.problem.build import load_problem  # noqa: E402
 
 CASES = ("paper-case1", "paper-case2", "paper-case3")
 SIZES = (1_000, 10_000, 100_000)
@@ -127,7 +127,7 @@ def main(argv=None):
             return lambda D: caller(design=D, **extra)
 
         # (a): evaluate_batch as it was before fastcall (kept as evaluate_batch_mapped once
-        # problem.py calls fastcall), else evaluate_batch itself
+        # problem/types.py calls fastcall), else evaluate_batch itself
         base = getattr(p, "evaluate_batch_mapped", None) or p.evaluate_batch
         out = {"(a) evaluate_batch (mapped call, DM to numpy)": base}
         if base != p.evaluate_batch:
@@ -189,7 +189,7 @@ def main(argv=None):
 
     # ---- report ------------------------------------------------------------------------------
     cc = fastcall.compiler()
-    say("# Batch evaluation: evaluate_batch vs buffers vs compiled (posture_opt.fastcall)")
+    say("# Batch evaluation: evaluate_batch vs buffers vs compiled (posture_opt.numerics.fastcall)")
     say()
     say(f"`python benchmarks/bench_fastcall.py`, {time.strftime('%Y-%m-%d %H:%M')}. Machine: {cpu_model()}, "
         f"{os.cpu_count()} cores ({fastcall.default_threads()} threads used), Python {platform.python_version()}, "
@@ -200,8 +200,8 @@ def main(argv=None):
         f"are the best of {args.reps} interleaved repetitions, each a loop of calls lasting ~50 ms.")
     say()
     say("Methods: (a) `PostureProblem.evaluate_batch` before fastcall (`evaluate_batch_mapped` where "
-        "problem.py keeps it: one `fn.map(N)` call, cached per N, DM outputs converted with `np.array`; "
-        "thread map from 256 poses); *evaluate_batch today*: problem.py's own, where it calls fastcall; "
+        "problem/types.py keeps it: one `fn.map(N)` call, cached per N, DM outputs converted with `np.array`; "
+        "thread map from 256 poses); *evaluate_batch today*: problem/types.py's own, where it calls fastcall; "
         "(b) `BatchCaller(fn)`: the same interpreted Function through `Function.buffer()`, blocks of "
         f"{BLOCK}; (c) `compiled_batch(fn)`: the `ca.cse`'d Function and its {BLOCK}-point map compiled to "
         "C. *serial* / *threads*: CasADi's thread map over blocks never / always (from 2 blocks); "

@@ -70,3 +70,28 @@ def short_repr(value, limit: int = 60) -> str:
     """A compact repr for 'found ...' in messages."""
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def caused_by_interrupt(exc: BaseException) -> bool:
+    """True when ``exc`` carries a KeyboardInterrupt: CasADi's C++ layer turns Ctrl-C into a
+    SystemError or RuntimeError whose context (or text) is the KeyboardInterrupt."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        seen.add(id(exc))
+        if isinstance(exc, KeyboardInterrupt) or "KeyboardInterrupt" in str(exc):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
+def import_extra(module: str, extra: str, where: str = "", key: str = ""):
+    """``importlib.import_module(module)``, or an InputError naming the optional extra of
+    posture-opt that installs it (``pip install "posture-opt[EXTRA]"``), never a ModuleNotFoundError."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as exc:
+        raise InputError(where or "posture-opt", key, f"the Python package '{exc.name}', which the '{extra}' "
+                         f"extra installs: pip install \"posture-opt[{extra}]\" (in a checkout: "
+                         f"pip install -e \".[{extra}]\")", "it is not installed") from None

@@ -28,7 +28,12 @@ def test_initial_pose_evaluates(capsys):
     code, out, err = run_cli(capsys, "evaluate", PROBLEMS / "paper-initial.yaml", "--json")
     assert code == 0
     data = json.loads(out)
-    assert set(data) == {"pose", "ik_ok", "joints", "metrics"}
+    assert set(data) == {"problem", "pose", "design", "ik_ok", "unreachable", "joints", "metrics", "objective",
+                         "feasible", "violations"}
+    import posture_opt as po
+
+    problem = po.load_problem(PROBLEMS / "paper-initial.yaml")
+    assert data == json.loads(json.dumps(po.evaluate(problem, problem.initial_design)))  # evaluate --json = po.evaluate
     assert data["pose"] == {"Px": 0.075, "Py": 0.0, "Pz": 0.75, "Rx_deg": 0.0, "Ry_deg": 0.0, "Rz_deg": 0.0}
     assert [j["number"] for j in data["joints"]] == list(range(1, 19))
     assert set(data["joints"][0]) == {"number", "name", "angle_deg", "torque_Nm", "torque_max_Nm"}
@@ -164,18 +169,18 @@ def test_link_length_message_says_found_once(capsys, problem_copy):
     assert err.count("found") == 1 and "expected a positive link length in m, found -0.25" in err
 
 
-# ---- warnings: loads, but probably not what was meant (posture_opt/config/warnings.py) -----------
+# ---- warnings: loads, but probably not what was meant (posture_opt/problem/warnings.py) -----------
 def test_shipped_problems_have_no_warnings():
-    from posture_opt.config.warnings import problem_warnings
-    from posture_opt.problem import load_problem
+    from posture_opt.problem.warnings import problem_warnings
+    from posture_opt.problem.build import load_problem
 
     for path in sorted(PROBLEMS.glob("*.yaml")):
         assert problem_warnings(load_problem(path)) == [], path
 
 
 def test_warning_for_an_unreachable_initial_pose(problem_copy):
-    from posture_opt.config.warnings import problem_warnings
-    from posture_opt.problem import load_problem
+    from posture_opt.problem.warnings import problem_warnings
+    from posture_opt.problem.build import load_problem
 
     path = problem_copy / "paper-case1.yaml"
     edit(path, "Px: {lower: 0.0,  upper: 0.15, unit: m,   initial: 0.075}",
@@ -189,8 +194,8 @@ def test_warning_for_an_unreachable_initial_pose(problem_copy):
 
 
 def test_warning_for_a_force_ignored_under_equilibrium(problem_copy):
-    from posture_opt.config.warnings import problem_warnings
-    from posture_opt.problem import load_problem
+    from posture_opt.problem.warnings import problem_warnings
+    from posture_opt.problem.build import load_problem
 
     path = problem_copy / "push-max.yaml"
     edit(path, "r_palm: {position_m: [0.5164213562, -0.20, 0.7085786438], euler_xyz_deg: [0, -90, 0],",

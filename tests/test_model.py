@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import yaml
 
-from posture_opt.model.robot import forward_kinematics, jacobian_geometric
-from posture_opt.summary import posture_summary
+from posture_opt.model.kinematics import forward_kinematics, jacobian_geometric
+from posture_opt.problem.views import posture_summary
 
 from conftest import PROBLEMS
 
@@ -133,7 +133,7 @@ def test_jacobian_against_finite_differences(initial_problem):
 
 @pytest.mark.parametrize("name", ["paper-initial", "paper-case1", "paper-case3"])
 def test_fk_of_ik_closes_every_contact(name):
-    from posture_opt.problem import load_problem
+    from posture_opt.problem.build import load_problem
 
     problem = load_problem(PROBLEMS / f"{name}.yaml")
     D = random_reachable_designs(problem, 200, seed=4)
@@ -182,7 +182,7 @@ def test_planar_forces_leave_roll_and_yaw_joints_unloaded(initial_problem):
 def test_undeclared_torque_limits_are_not_constraints(problem_copy):
     """Without torque_limits in the problem's constraints, torque excess is no violation."""
     from posture_opt.backends.base import violation_at
-    from posture_opt.problem import load_problem
+    from posture_opt.problem.build import load_problem
 
     path = problem_copy / "paper-initial.yaml"
     text = path.read_text()
@@ -224,22 +224,22 @@ def test_table2_bit_identical_to_before_rotations(initial_problem):
 
 
 def _fk_translation_only(robot, pose, q):
-    """forward_kinematics as it was before R_parent_joint (a frozen copy): contact frames only."""
+    """forward_kinematics as it was before R_parent_joint (a frozen copy): contact frames only,
+    each joint's world frame found by walking its parent chain (memoized), not in one pass."""
     from posture_opt.model import spatial
 
+    by_name = {j.name: j for j in robot.joints}
     T_world = {robot.base: spatial.pose_transform(pose)}
-    pending = list(robot.joints)
-    while pending:
-        rest = []
-        for j in pending:
-            if j.parent not in T_world:
-                rest.append(j)
-                continue
-            T_at = ca.mtimes(T_world[j.parent], spatial.translation(j.offset_m))
+
+    def frame(name):
+        if name not in T_world:
+            j = by_name[name]
+            T_at = ca.mtimes(frame(j.parent), spatial.translation(j.offset_m))
             T_rot = spatial.homogeneous(spatial.rot_axis(j.axis, q[j.index]), ca.DM.zeros(3, 1))
-            T_world[j.name] = ca.mtimes(T_at, T_rot)
-        pending = rest
-    return [ca.mtimes(T_world[c.parent], spatial.homogeneous(ca.DM(c.R_link_contact), ca.DM(c.offset_m)))
+            T_world[name] = ca.mtimes(T_at, T_rot)
+        return T_world[name]
+
+    return [ca.mtimes(frame(c.parent), spatial.homogeneous(ca.DM(c.R_link_contact), ca.DM(c.offset_m)))
             for c in robot.contacts]
 
 
@@ -261,7 +261,7 @@ def test_rotated_joint_origin_in_fk():
     import dataclasses
 
     from posture_opt.model import spatial
-    from posture_opt.model.robot import load_robot
+    from posture_opt.model.loading import load_robot
 
     robot = load_robot(PROBLEMS / "robots" / "humanoid18.yaml")
     R = spatial.euler_xyz_np(0.3, -0.2, 0.5)

@@ -13,7 +13,7 @@ import yaml
 
 from posture_opt.cli import main
 from posture_opt.model import chains, ik_numeric, placement, spatial
-from posture_opt.model.robot import load_robot
+from posture_opt.model.loading import load_robot
 
 from conftest import PROBLEMS
 
@@ -270,7 +270,7 @@ def _g1_auto(folder):
 def test_redundancy_auto_on_the_g1(problem_copy, capsys):
     """No locked joint in the file: auto locks the waist (shared) and one joint per arm, mirror
     images; validate says so, and the joints.locked line it prints is bit for bit the same problem."""
-    from posture_opt.problem import load_problem
+    from posture_opt.problem.build import load_problem
 
     path = _g1_auto(problem_copy)
     code, out, err = run_cli(capsys, "validate", path)
@@ -296,7 +296,7 @@ def test_redundancy_auto_on_the_g1(problem_copy, capsys):
 
 
 def test_redundancy_auto_locks_nothing_on_square_chains(problem_copy, capsys):
-    from posture_opt.problem import load_problem
+    from posture_opt.problem.build import load_problem
 
     path = problem_copy / "paper-case1.yaml"
     plain = load_problem(path)

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 import posture_opt as po
-from posture_opt.backends import nlp
+from posture_opt.backends.ipopt import nlp
 from posture_opt.errors import InputError
 
 from conftest import PROBLEMS
@@ -74,7 +74,7 @@ def test_from_dict_has_the_files_messages(problem_copy):
 
     path = problem_copy / "paper-case1.yaml"
     data = yaml.safe_load(path.read_text())
-    good = po.Problem.from_dict(data, base_dir=problem_copy)
+    good = po.problem_from_dict(data, base_dir=problem_copy)
     assert good.evaluate(good.initial_design)["objective"][0] == po.load_problem(path).evaluate(
         good.initial_design)["objective"][0]
     data["body_pose"]["design"]["Px"]["lower"] = 0.5  # above its upper bound
@@ -82,7 +82,7 @@ def test_from_dict_has_the_files_messages(problem_copy):
     with pytest.raises(InputError) as from_file:
         po.load_problem(path)
     with pytest.raises(InputError) as from_dict:
-        po.Problem.from_dict(data, base_dir=problem_copy)
+        po.problem_from_dict(data, base_dir=problem_copy)
     a, b = from_file.value, from_dict.value
     assert (a.key, a.expected, a.found) == (b.key, b.expected, b.found) and "<problem dict>" in b.file
 
@@ -125,7 +125,7 @@ def _rows(folder):
 
 
 def test_sweep_equals_separate_solves(files, tmp_path):
-    from posture_opt.sweep import parse_param, run_sweep
+    from posture_opt.study.sweep_run import parse_param, run_sweep
 
     params = [parse_param("box_x_m=0.50:0.53:2"), parse_param("box_z_m=0.66:0.75:10")]
     done = run_sweep(files["problem"], files["profile"], params, tmp_path / "s", seed=1, workers=2)
@@ -165,7 +165,7 @@ def test_resume_after_sigint_redoes_no_finished_point(files, tmp_path):
 def test_scheduler_address(files, tmp_path):
     from distributed import LocalCluster
 
-    from posture_opt.sweep import parse_param, run_sweep
+    from posture_opt.study.sweep_run import parse_param, run_sweep
 
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         done = run_sweep(files["problem"], files["profile"], [parse_param("box_z_m=0.68,0.72")], tmp_path / "c",

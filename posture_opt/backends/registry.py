@@ -10,16 +10,19 @@ time, by :func:`profile_error`, with the same file, key and line.
 from __future__ import annotations
 
 import importlib
+from pathlib import Path
 
+from ..config import shipped
 from ..config.solver_file import SolverFile
-from ..config.validate import validate
+from ..config.validation import validate
 from ..config.yamlio import format_key, load_yaml
 from ..errors import InputError
 from .base import Profile, check_backend
 
-BACKENDS = {"ga": "posture_opt.backends.ga", "ipopt": "posture_opt.backends.ipopt",
+
+BACKENDS = {"ga": "posture_opt.backends.ga", "ipopt": "posture_opt.backends.ipopt.backend",
             "grid": "posture_opt.backends.grid", "cmaes": "posture_opt.backends.cmaes",
-            "nsga2": "posture_opt.backends.nsga2", "ipopt_eps": "posture_opt.backends.ipopt_eps"}
+            "nsga2": "posture_opt.backends.nsga2", "ipopt_eps": "posture_opt.backends.ipopt.eps"}
 
 
 def get_backend(name: str):
@@ -29,7 +32,25 @@ def get_backend(name: str):
     return module
 
 
-def load_profile(path) -> Profile:
+def shipped_profiles() -> list[str]:
+    """Names of the shipped solver profiles (solvers/*.yaml, config/shipped.py)."""
+    return shipped.names("profile")
+
+
+def load_profile(path_or_name) -> Profile:
+    """A solver profile from a YAML path, or a shipped one by name ("ipopt", "ga-tuned",
+    "sga-paper", "grid", "grid-coarse", ...)."""
+    if isinstance(path_or_name, Profile):
+        return path_or_name
+    return _load_profile_file(profile_path(path_or_name))
+
+
+def profile_path(path_or_name) -> Path:
+    """The file of a profile given by path or by shipped name."""
+    return shipped.resolve("profile", path_or_name)
+
+
+def _load_profile_file(path) -> Profile:
     doc = load_yaml(path)
     spec = validate(SolverFile, doc)
     if spec.backend not in BACKENDS:

@@ -45,7 +45,7 @@ def load_robot_source(path: str, problems: bool = False) -> RobotSource:
             raise InputError(str(path), "", "a robot YAML, a URDF wrapper or a URDF (a problem file names its "
                              "robot under robot:)", "a problem file")
         return _problem_robot(path, doc)
-    from ..model.robot import load_robot
+    from ..model.loading import load_robot
 
     return RobotSource(load_robot(path))
 
@@ -70,9 +70,9 @@ def _need_urdf_extra() -> None:
 def _problem_robot(path, doc) -> RobotSource:
     """A problem file's robot, with its joints.locked (and joints.design at their initial) held."""
     from ..config.problem_file import ProblemFile
-    from ..config.validate import validate
-    from ..model.robot import load_robot
-    from ..params import extract
+    from ..config.validation import validate
+    from ..model.loading import load_robot
+    from ..problem.params import extract
 
     spec = validate(ProblemFile, extract(doc, None)[0])
     robot = load_robot((Path(path).parent / spec.robot).resolve())

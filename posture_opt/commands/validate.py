@@ -32,12 +32,12 @@ def check_file(path: str, notes: list | None = None) -> str:
     doc = load_yaml(path)
     kind = kind_of(doc)
     if kind == "robot":
-        from ..model.robot import load_robot
+        from ..model.loading import load_robot
 
         load_robot(path)  # any tree: where the planar IK does not fit, problems take the numerical one
     elif kind == "problem":
-        from ..config.warnings import initial_pose_error, problem_warnings
-        from ..problem import load_problem
+        from ..problem.build import load_problem
+        from ..problem.warnings import initial_pose_error, problem_warnings
 
         problem = load_problem(path)
         error = initial_pose_error(problem)  # every solver starts at the initial posture: it must close

@@ -18,10 +18,11 @@ from typing import Literal
 
 from pydantic import Field, ValidationInfo, field_validator, model_validator
 
+from . import shipped
 from .quantities import (Angle_deg, Direction, Flag, Force_N, Friction, Gravity_mps2, Length_m, Moment_Nm, Number,
                          PushForce_N, Torque_Nm, Weight_N, check_pose_value, vec3)
 from .rotation import EulerXYZ
-from .validate import Strict
+from .validation import Strict
 from .yamlio import regular_file_problem
 
 POSE_KEYS = ("Px", "Py", "Pz", "Rx", "Ry", "Rz")
@@ -90,7 +91,7 @@ class JointsSpec(Strict):
     joint at a value in every posture (the IK does not move it); ``design`` (joint name -> lower,
     upper, initial, unit: deg) makes a joint angle a design variable, after the body-pose ones
     (the IK takes it as given, as a locked one). Joints outside every contact chain are locked at
-    0 unless named here (loader.py / ik_choice.py)."""
+    0 unless named here (problem/build.py / problem/ik_choice.py)."""
 
     locked: dict[str, Angle_deg] = Field(default_factory=dict)
     design: dict[str, JointDesignSpec] = Field(default_factory=dict)
@@ -148,7 +149,7 @@ class ObjectiveSpec(Strict):
 
 class TieBreakSpec(Strict):
     """A secondary objective among the designs within ``tolerance`` (the objective's unit) of the
-    optimum (posture_opt/tiebreak.py)."""
+    optimum (posture_opt/solving/tiebreak.py)."""
 
     kind: Literal["upright", "least_motion"]
     tolerance: Number = Field(gt=0, le=1e6)
@@ -176,7 +177,7 @@ class ProblemFile(Strict):
     # which IK closes the contacts: auto (the analytic planar IK where the robot and problem fit
     # it, else the numerical one), planar (refused where it does not fit), numerical (always)
     ik: Literal["auto", "planar", "numerical"] = "auto"
-    # auto: lock the joints that make every contact chain square by posture_opt/redundancy.py's
+    # auto: lock the joints that make every contact chain square by posture_opt/problem/redundancy.py's
     # rule (after joints.locked and joints.design); absent: the file's joints must do it
     redundancy: Literal["auto"] | None = None
 
@@ -186,11 +187,12 @@ class ProblemFile(Strict):
         # a path relative to the problem file (validate() passes the file's path as context)
         here = (info.context or {}).get("path")
         if here is not None:
-            target = Path(os.path.abspath(Path(here).parent / v))  # no resolve(): a symlink loop would raise
+            target = Path(os.path.abspath(shipped.robot_file(here, v)))  # no resolve(): a symlink loop would raise
             problem = regular_file_problem(target)
             if problem == "no such file":
-                raise ValueError("a path to an existing robot file (relative to the problem file) "
-                                 f"(found '{v}' -> {target}, which does not exist)")
+                raise ValueError("a path to an existing robot file (relative to the problem file) or a shipped "
+                                 f"robot's name ({', '.join(shipped.names('robot'))}) (found '{v}' -> {target}, "
+                                 "which does not exist)")
             if problem:
                 raise ValueError(f"a path to a robot file (relative to the problem file) (found '{v}' -> {target}, "
                                  f"{problem})")
@@ -220,7 +222,7 @@ class ProblemFile(Strict):
         return v
     # feasibility tolerance: every constraint group's violation (normalized, in its own unit:
     # m and rad for closure, rad for joint limits, torque ratios, reach margin, the statics
-    # violation) at or below it is met (posture_opt/constraints.py)
+    # violation) at or below it is met (posture_opt/problem/constraints.py)
     tolerance: Number = Field(1e-8, gt=0, le=1e-3)
     tie_break: TieBreakSpec | None = None
     reference: ReferenceSpec | None = None

@@ -20,7 +20,7 @@ from __future__ import annotations
 from pydantic import field_validator
 
 from .quantities import Angle_deg, vec3
-from .validate import Strict
+from .validation import Strict
 
 RENAMED = ("euler_xyz_deg (renamed from rpy_deg, same numbers: X-Y-Z Euler angles in deg, R = Rx(a) Ry(b) Rz(c); "
            "not URDF's rpy, R = Rz Ry Rx)")

@@ -13,7 +13,7 @@ A joint in several chains is *shared*: the IK solves each chain alone, so a shar
 locked or designed (problem/ik_choice.py), and the chains are judged without it.
 
 Conditioning at a joint posture q (n,) [rad]: the chain's geometric Jacobian at the contact
-frame (model/robot.py ``jacobian_geometric``: linear velocity [m/rad], angular velocity
+frame (model/kinematics.py ``jacobian_geometric``: linear velocity [m/rad], angular velocity
 [rad/rad], world axes; at a closed posture it is the closure residual's Jacobian), restricted
 to the rows and the free joints,
 
@@ -35,7 +35,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from .robot import Robot, forward_kinematics, jacobian_geometric
+from .kinematics import forward_kinematics, jacobian_geometric
+from .robot import Robot
 
 ROW_NAMES = ("x", "y", "z", "rot_x", "rot_y", "rot_z")
 MAX_CANDIDATES = 5000  # k-subsets scored per chain; beyond, the chain is reported without candidates
@@ -87,7 +88,7 @@ def shared_joints(robot: Robot) -> dict[int, tuple[str, ...]]:
 
 def jacobian_function(robot: Robot, contact: str) -> ca.Function:
     """(pose (6,) [m, rad], q (n,) [rad]) -> the contact's closure-row Jacobian (rows x n): the
-    geometric columns [z_i x (p_c - p_i); z_i] (model/robot.py jacobian_geometric), world axes."""
+    geometric columns [z_i x (p_c - p_i); z_i] (model/kinematics.py jacobian_geometric), world axes."""
     c = robot.contact(contact)
     pose, q = ca.SX.sym("pose", 6), ca.SX.sym("q", robot.n_joints)
     frames = forward_kinematics(robot, pose, q)

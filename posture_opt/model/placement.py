@@ -1,7 +1,7 @@
 """Contact frames at a posture, and the posture nearest a given one that lays contacts flat on planes.
 
 Frames: ``T_world_c`` of every contact at a body pose (6,) [m, rad] and joint angles q (n,)
-[rad] (model/robot.py forward_kinematics), written as a problem file's targets: ``position_m``
+[rad] (model/kinematics.py forward_kinematics), written as a problem file's targets: ``position_m``
 and ``euler_xyz_deg`` (X-Y-Z Euler angles, config/rotation.py).
 
 A contact frame's +z is the direction the environment pushes on the robot there (a sole's is up,
@@ -31,7 +31,8 @@ import casadi as ca
 import numpy as np
 
 from . import spatial
-from .robot import Robot, forward_kinematics
+from .kinematics import forward_kinematics
+from .robot import Robot
 
 AXES = "xyz"
 FIT_TOLERANCE = 1e-9  # [m, -] largest row violation of an accepted fit
