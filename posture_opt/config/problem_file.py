@@ -21,6 +21,7 @@ from pydantic import Field, ValidationInfo, field_validator, model_validator
 from . import shipped
 from .quantities import (Angle_deg, Direction, Flag, Force_N, Friction, Gravity_mps2, Length_m, Moment_Nm, Number,
                          PushForce_N, Torque_Nm, Weight_N, check_pose_value, vec3)
+from .rotation import EulerXYZ
 from .validation import Strict
 from .yamlio import regular_file_problem
 
@@ -104,12 +105,12 @@ class JointsSpec(Strict):
 
 
 
-class ContactTargetSpec(Strict):
-    """A contact frame's fixed world pose and the wrench the environment applies to the robot
-    there (force at the contact point, world frame)."""
+class ContactTargetSpec(EulerXYZ):
+    """A contact frame's fixed world pose (``position_m``; ``euler_xyz_deg``, X-Y-Z Euler angles,
+    rotation.py) and the wrench the environment applies to the robot there (force at the contact
+    point, world frame)."""
 
     position_m: vec3(Length_m)
-    rpy_deg: vec3(Angle_deg) = (0.0, 0.0, 0.0)
     force_N: vec3(Force_N) | None = None
     moment_Nm: vec3(Moment_Nm) = (0.0, 0.0, 0.0)
     friction_coefficient: Friction | None = None
@@ -176,6 +177,9 @@ class ProblemFile(Strict):
     # which IK closes the contacts: auto (the analytic planar IK where the robot and problem fit
     # it, else the numerical one), planar (refused where it does not fit), numerical (always)
     ik: Literal["auto", "planar", "numerical"] = "auto"
+    # auto: lock the joints that make every contact chain square by posture_opt/problem/redundancy.py's
+    # rule (after joints.locked and joints.design); absent: the file's joints must do it
+    redundancy: Literal["auto"] | None = None
 
     @field_validator("robot")
     @classmethod

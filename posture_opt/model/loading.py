@@ -3,8 +3,8 @@ or a YAML wrapper around a URDF (model/urdf.py).
 
 A YAML robot places joints by a translation only (``R_parent_joint`` = I); its masses are the
 optional ``mass_kg``/``com_m`` and ``base_mass_kg``/``base_com_m``, fixed to the frame of the
-joint that moves each link (or the base). Contact frames: ``offset_m`` and ``rpy_deg`` (X-Y-Z
-Euler angles, spatial.euler_xyz) in their parent joint's frame.
+joint that moves each link (or the base). Contact frames: ``offset_m`` and ``euler_xyz_deg`` (X-Y-Z
+Euler angles, spatial.euler_xyz; config/rotation.py) in their parent joint's frame.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def load_robot(path, planar_ik: bool = False) -> Robot:
         while node != spec.base:
             chain.append(by_name[node].index)
             node = by_name[node].parent
-        rpy = np.radians(np.array(cs.rpy_deg, float))
+        rpy = np.radians(np.array(cs.euler_xyz_deg, float))
         R = np.array(spatial.euler_xyz(*rpy)).astype(float)
         sr = cs.support_rectangle
         contacts.append(Contact(cs.name, cs.limb, cs.kind, cs.parent, np.array(cs.offset_m, float), R, rpy,
