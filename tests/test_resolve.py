@@ -32,7 +32,7 @@ def test_warm_answers_equal_cold_solves_on_20_steps():
 
 def test_resolver_needs_ipopt_and_reports_bad_params():
     p = po.load_problem(PROBLEMS / "case1-box.yaml")
-    with pytest.raises(ValueError, match="IPOPT"):
+    with pytest.raises(po.InputError, match="IPOPT"):
         Resolver(p, "ga-tuned")
     R = Resolver(p)
     with pytest.raises(po.InputError, match="box_width"):
