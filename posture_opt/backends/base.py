@@ -16,7 +16,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..problem.views import design_dict, joints_list, metrics_dict, objective_dict, pose_dict
+from ..problem.views import contacts_list, design_dict, joints_list, metrics_dict, objective_dict, pose_dict
 
 STATUSES = ("optimal", "feasible", "infeasible", "failed")
 
@@ -43,7 +43,9 @@ class Result:
     like); ``max_violation`` and ``violations`` the constraint layer's verdict there (normalized,
     0 = met); ``certified`` True for an optimum the backend certifies (the grid). In file units:
     :attr:`design_file_units`, :attr:`joints` (by joint name); the ``solve --json`` form:
-    :meth:`to_dict`. ``history`` and ``extra`` hold what a backend records beside (a GA's
+    :meth:`to_dict` (with ``contacts``: each contact's wrench at the answer, world frame, on the
+    robot: the problem's fixed ones, or under ``forces: equilibrium`` those of the statics
+    program whose torques ``joints`` gives). ``history`` and ``extra`` hold what a backend records beside (a GA's
     logbook, IPOPT's starts).
     """
 
@@ -124,6 +126,7 @@ class Result:
             "design": design_dict(problem, self.design) if ok else None,
             "pose": pose_dict(problem.pose_of(self.design)) if ok else None,
             "joints": joints_list(problem, self.q, self.tau_Nm) if ok and self.q is not None else None,
+            "contacts": self._contacts(problem) if ok and self.tau_Nm is not None else None,
             "metrics": metrics_dict(self.metrics) if self.metrics is not None else None,
             "max_violation": _finite(self.max_violation),
             "violations": {k: _finite(v) for k, v in self.violations.items()},
@@ -134,6 +137,13 @@ class Result:
             "certified": self.certified,
             "extra": _jsonable(self.extra),
         }
+
+
+    def _contacts(self, problem) -> list[dict] | None:
+        """The contact wrenches at the answer, world frame, on the robot (problem.contact_wrenches:
+        the fixed ones, or under forces: equilibrium the statics program's, whose torques
+        ``joints`` gives)."""
+        return contacts_list(problem, problem.contact_wrenches(self.design, self.q))
 
 
 def _finite(x):

@@ -317,6 +317,22 @@ class PostureProblem:
         """(6, n_contacts) fixed contact wrenches [f; m] in the world, robot-contact order."""
         return np.column_stack([np.concatenate([c.force_N, c.moment_Nm]) for c in self.contacts])
 
+    def contact_wrenches(self, design, q=None) -> np.ndarray | None:
+        """(6, n_contacts) the contact wrenches [f; m] whose torques ``evaluate`` reports at
+        ``design`` (joint angles ``q`` [rad]: evaluate_q's; None: the IK's), world frame, on the
+        robot, at the contact points, robot-contact order: the fixed ones (:attr:`wrenches`) under
+        ``forces: fixed``; under a statics objective the statics program's optimal wrenches at
+        that posture (statics/design.py: the same solve as evaluate's torques, tau = sum_c J_c^T
+        w_c); None where there are none (no posture, or the program has no answer)."""
+        if not self.statics_objective:
+            return self.wrenches if self.forces == "fixed" else None
+        ev = self.evaluate(design) if q is None else self.evaluate_q(design, q)
+        if q is None and not bool(self.violations(ev).kinematic_ok[0]):
+            return None
+        pose, q_rad = np.atleast_2d(ev["pose"]), np.atleast_2d(ev["q"] if q is None else np.asarray(q, float))
+        W = self._push_objective().many(pose, q_rad)[0]["W_world"]
+        return None if W is None else np.asarray(W, float)
+
     def f(self, name: str) -> ca.Function:
         """The compiled Function ``name`` with this problem's parameter values bound (no ``p``
         input); :meth:`fp` gives the Function with its ``p`` input."""

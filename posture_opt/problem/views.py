@@ -58,6 +58,16 @@ def joints_list(problem, q, tau, with_torques: bool = True) -> list[dict]:
     return rows
 
 
+def contacts_list(problem, W_world) -> list[dict] | None:
+    """[{name, force_N, moment_Nm}] per robot contact of wrenches W_world (6, n_contacts), world
+    frame, on the robot, at the contact points (PostureProblem.contact_wrenches); None for None."""
+    if W_world is None:
+        return None
+    W = np.asarray(W_world, float)
+    return [{"name": c.name, "force_N": W[:3, k].tolist(), "moment_Nm": W[3:, k].tolist()}
+            for k, c in enumerate(problem.robot.contacts)]
+
+
 def metrics_dict(m) -> dict:
     return {k: float(v) for k, v in zip(METRIC_NAMES, np.asarray(m, float))}
 

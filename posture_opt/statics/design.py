@@ -92,19 +92,23 @@ class PushObjective:
                                                                                       "max_push"))]
 
     def _answer(self, data: PostureData, r) -> dict:
+        """The answer dict of one largest-push result: objective, tau_Nm, W_world (6, n_c: the
+        wrenches whose torques tau_Nm are, world, on the robot; None without), violation, status."""
         if r.ok:
             v = max(0.0, -r.value / self.weight_N)
-            return {"objective": r.value, "tau_Nm": r.tau_Nm, "violation": v, "status": "optimal"}
+            return {"objective": r.value, "tau_Nm": r.tau_Nm, "W_world": r.W_world, "violation": v,
+                    "status": "optimal"}
         nan = np.full(self.tau_max.shape, np.nan)
         if r.status != "infeasible":
-            return {"objective": np.nan, "tau_Nm": nan, "violation": np.inf, "status": r.status}
+            return {"objective": np.nan, "tau_Nm": nan, "W_world": None, "violation": np.inf, "status": r.status}
         relaxed = self.statics.solve(data, self.weight_N, 0.0, "max_ratio", drop=("torque_limits",))
         if relaxed.ok:
-            return {"objective": np.nan, "tau_Nm": relaxed.tau_Nm, "violation": max(relaxed.value - 1.0, 1e-12),
-                    "status": "infeasible"}
+            return {"objective": np.nan, "tau_Nm": relaxed.tau_Nm, "W_world": relaxed.W_world,
+                    "violation": max(relaxed.value - 1.0, 1e-12), "status": "infeasible"}
         if relaxed.status == "infeasible":
-            return {"objective": np.nan, "tau_Nm": nan, "violation": NO_BALANCE_VIOLATION, "status": "infeasible"}
-        return {"objective": np.nan, "tau_Nm": nan, "violation": np.inf, "status": relaxed.status}
+            return {"objective": np.nan, "tau_Nm": nan, "W_world": None, "violation": NO_BALANCE_VIOLATION,
+                    "status": "infeasible"}
+        return {"objective": np.nan, "tau_Nm": nan, "W_world": None, "violation": np.inf, "status": relaxed.status}
 
     def fill(self, out: dict, ik_ok: np.ndarray, q=None) -> dict:
         """Replace objective, tau_Nm, metrics and the statics group's violation and excess of an
@@ -185,7 +189,7 @@ class BalancedObjective(PushObjective):
                                            drop=("torque_limits",))
         for i, r in zip(bad, relaxed):
             if r.ok:
-                out[i].update(tau_Nm=r.tau_Nm, violation=max(r.value - 1.0, 1e-12))
+                out[i].update(tau_Nm=r.tau_Nm, W_world=r.W_world, violation=max(r.value - 1.0, 1e-12))
             elif r.status == "infeasible":
                 out[i].update(violation=NO_BALANCE_VIOLATION)
             else:

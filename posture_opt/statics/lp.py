@@ -28,9 +28,19 @@ each), tau_max (n)) and of the statics settings (weight mg and push P [N], unit 
 parameter or not, re-uses the Function: problem/params.py)
 (Function.map, evaluated on numpy arrays in place through Function.buffer: no conversions).
 Each posture is then one Clarabel solve on one persistent solver whose data are replaced in
-place (``update``: presolve off and explicit zeros kept so that the pattern stays; its
-equilibration is that of its first problem; every other setting Clarabel's default, or the
-CLARABEL options given to Statics, as for cvxpy's call). Programs with a quadratic objective
+place (``update``: presolve off and explicit zeros kept so that the pattern stays; every other
+setting Clarabel's default, or the CLARABEL options given to Statics, as for cvxpy's call, but
+equilibration off and the tolerances 1e-10, TOLERANCES). Why no equilibration: Clarabel
+scales the data by the equilibration of the solver's FIRST problem and keeps that scaling
+through every ``update``, and the largest-push
+LP's optimal wrenches are not unique (an optimal face: the same push P* from many wrenches), so
+an equilibrated persistent solver returned a point of that face that depended on which posture
+it had solved first: at the same design, ``solve`` (after one backend's run) and ``compare``
+(after the solvers before it) reported torques up to 0.25 Nm apart, the push equal to 1e-8.
+Unscaled, the answer at a posture is a function of that posture's data alone: the same
+wrenches and torques from every path (problem.evaluate, the statics blocks of a report, a batch
+or one posture; tests/test_solve_compare_agree.py). P* itself agrees with cvxpy's to 1e-7
+relative either way (tests/test_statics_lp.py). Programs with a quadratic objective
 ("sum_squares") are not handled here: they go through cvxpy (equilibrium.py).
 
 Statuses: Clarabel's status names map to cvxpy's status strings (the vocabulary the reference
@@ -62,8 +72,15 @@ STATUS = {"Solved": "optimal", "PrimalInfeasible": "infeasible", "DualInfeasible
           "AlmostSolved": "optimal_inaccurate", "AlmostPrimalInfeasible": "infeasible_inaccurate",
           "AlmostDualInfeasible": "unbounded_inaccurate", "MaxIterations": "user_limit", "MaxTime": "user_limit"}
 DEFINITE = ("optimal", "infeasible", "unbounded")
-# in-place data updates need the data pattern kept as given (Clarabel refuses them otherwise)
-UPDATE_SETTINGS = {"presolve_enable": False, "input_sparse_dropzeros": False, "verbose": False}
+# in-place data updates need the data pattern kept as given (Clarabel refuses them otherwise);
+# no equilibration: it would be the first problem's, making the (non-unique) optimal wrenches
+# depend on the postures solved before (see the module docstring)
+UPDATE_SETTINGS = {"presolve_enable": False, "input_sparse_dropzeros": False, "verbose": False,
+                   "equilibrate_enable": False}
+# unscaled, Clarabel's default 1e-8 tolerances leave the largest push 4e-7 (relative) from cvxpy's
+# equilibrated answer; these keep it within 1e-7 (tests/test_statics_lp.py), at no cost in time
+# (0.998 against 1.209 ms a push-max design with equilibration and the defaults)
+TOLERANCES = {"tol_feas": 1e-10, "tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10}
 
 
 
@@ -156,7 +173,7 @@ class StaticsLP:
             spec, n_joints, objective, self.drop)
         self.cones = (([clarabel.ZeroConeT(m_eq)] if m_eq else []) + ([clarabel.NonnegativeConeT(m_in)] if m_in else [])
                       + [clarabel.SecondOrderConeT(3)] * n_soc)
-        self.settings = {**dict(settings or {}), **UPDATE_SETTINGS}
+        self.settings = {**TOLERANCES, **dict(settings or {}), **UPDATE_SETTINGS}
         n_z = self.shape[1]
         self.P = sp.csc_matrix((n_z, n_z))
         self._maps: dict = {}
