@@ -78,8 +78,9 @@ DEFINITE = ("optimal", "infeasible", "unbounded")
 UPDATE_SETTINGS = {"presolve_enable": False, "input_sparse_dropzeros": False, "verbose": False,
                    "equilibrate_enable": False}
 # unscaled, Clarabel's default 1e-8 tolerances leave the largest push 4e-7 (relative) from cvxpy's
-# equilibrated answer; these keep it within 1e-7 (tests/test_statics_lp.py), at no cost in time
-# (0.998 against 1.209 ms a push-max design with equilibration and the defaults)
+# equilibrated answer; these keep it within 1e-7 (tests/test_statics_lp.py), at 1.07 against 1.02 ms
+# a push-max design with equilibration and the defaults (a new solver per posture: 1.61 ms;
+# benchmarks/bench_statics_scaling.py, reports/bench/statics-scaling.md)
 TOLERANCES = {"tol_feas": 1e-10, "tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10}
 
 
