@@ -11,6 +11,15 @@ Masses (optional, for problems with ``gravity``): a joint's ``mass_kg`` is the m
 moves, ``com_m`` its centre of mass in the joint's frame (default the joint's origin); the base's
 are ``base_mass_kg`` and ``base_com_m`` (in the base frame). A ``com_m`` without its mass is an
 error; a robot without any mass has no weight (the paper's, whose limbs are massless).
+
+Collision geometry (optional, model/collision.py): ``collision: false`` gives the robot none;
+absent or a mapping, a YAML robot has capsules along its links (``capsule_radius_m``, default
+0.03 m) and a URDF robot its links' ``<collision>`` elements (meshes fitted by capsules), and in
+both ``links: {LINK: [shape, ...]}`` replaces a link's shapes (``[]``: none; a shape is
+``{kind: sphere, centre_m, radius_m}`` or ``{kind: capsule, from_m, to_m, radius_m}`` in the
+link's frame, a YAML robot's links named after their joint or the base) and ``ignore_pairs:
+[[LINK, LINK], ...]`` lists pairs never checked; a URDF robot's ``srdf:`` names an SRDF whose
+``disable_collisions`` are ignored too (a path relative to this file, or ``{package, path}``).
 """
 
 from __future__ import annotations
@@ -18,9 +27,9 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import BeforeValidator, Field, field_validator, model_validator
 
-from ..errors import InputError
+from ..errors import InputError, short_repr
 from .quantities import Angle_deg, Integer, Length_m, Mass_kg, PositiveLength_m, TorqueLimit_Nm, Vec3, vec2, vec3
 from .validate import Strict, validate
 from .yamlio import Document, load_yaml
@@ -111,6 +120,58 @@ class ContactSpec(_Placed):
         return self
 
 
+class CollisionShape(Strict):
+    """A collision shape in its link's frame [m]: a sphere (centre_m, radius_m) or a capsule (the
+    segment from_m -> to_m, radius_m)."""
+
+    kind: Literal["sphere", "capsule"]
+    radius_m: PositiveLength_m
+    centre_m: vec3(Length_m) | None = None
+    from_m: vec3(Length_m) | None = None
+    to_m: vec3(Length_m) | None = None
+
+    @model_validator(mode="after")
+    def _keys_of_kind(self):
+        ends = (self.from_m is not None, self.to_m is not None)
+        if self.kind == "sphere" and any(ends):
+            raise ValueError("a sphere with centre_m and radius_m (from_m and to_m are a capsule's)")
+        if self.kind == "capsule" and (not all(ends) or self.centre_m is not None):
+            raise ValueError("a capsule with from_m, to_m and radius_m (no centre_m)")
+        return self
+
+
+def _flag_or_mapping(v):
+    """``collision:`` false (no geometry: None), true (the defaults) or a mapping."""
+    if v is True:
+        return {}
+    if v is False:
+        return None
+    if isinstance(v, dict):
+        return v
+    found = "an empty value (null)" if v is None else short_repr(v)
+    raise ValueError(f"false (no collision geometry), true or a mapping (found {found})")
+
+
+def _two_names(v):
+    if isinstance(v, (list, tuple)) and len(v) == 2 and all(isinstance(x, str) for x in v):
+        return tuple(v)
+    raise ValueError(f"a pair of link names, [LINK, LINK] (found {short_repr(v)})")
+
+
+LinkPair = Annotated[tuple[str, str], BeforeValidator(_two_names)]
+
+
+class CollisionSpec(Strict):
+    """A robot file's ``collision:`` mapping (the module docstring)."""
+
+    ignore_pairs: list[LinkPair] = []
+    links: dict[str, list[CollisionShape]] = {}
+
+
+class YamlCollisionSpec(CollisionSpec):
+    capsule_radius_m: PositiveLength_m = 0.03
+
+
 class RobotFile(Strict):
     name: str
     base: str = "body"
@@ -118,6 +179,7 @@ class RobotFile(Strict):
     base_com_m: vec3(Length_m) | None = None  # in the base frame (default: its origin, the body pose)
     joints: list[JointSpec] = Field(min_length=1)
     contacts: list[ContactSpec] = Field(min_length=1)
+    collision: Annotated[YamlCollisionSpec | None, BeforeValidator(_flag_or_mapping)] = YamlCollisionSpec()
 
     @model_validator(mode="after")
     def _base_com_with_mass(self):
@@ -189,6 +251,10 @@ class UrdfPackageRef(Strict):
     path: str = Field(min_length=1)
 
 
+class UrdfCollisionSpec(CollisionSpec):
+    srdf: Annotated[str, Field(min_length=1)] | UrdfPackageRef | None = None
+
+
 class UrdfRobotFile(Strict):
     """A robot YAML that wraps a URDF (model/urdf.py reads the URDF).
 
@@ -206,6 +272,7 @@ class UrdfRobotFile(Strict):
     name: str | None = None
     base: str | None = None
     contacts: list[ContactSpec] = Field(min_length=1)
+    collision: Annotated[UrdfCollisionSpec | None, BeforeValidator(_flag_or_mapping)] = UrdfCollisionSpec()
 
 
 def is_urdf_wrapper(doc: Document) -> bool:
