@@ -187,6 +187,36 @@ def test_self_distances_numpy_and_casadi_agree_on_the_g1(g1):
         assert np.abs(np.array(got_env).ravel() - d_env[k].ravel()).max() <= AGREE
 
 
+@pytest.mark.parametrize("path", [PAPER, G1], ids=["paper", "g1"])
+def test_jacobians_are_the_finite_differences_and_bounded_at_parallel_links(path):
+    """d(distance)/dq by CasADi = central differences of the numpy batch at random postures; at the
+    zero posture (many capsules exactly parallel) every entry is finite and below the lever arm
+    (|d d / d q| <= 2 m per rad for these robots), not the 1/DEN of a clamp tie."""
+    try:
+        robot = load_robot(path)
+    except InputError as exc:
+        pytest.skip(str(exc))
+    geom = collision.robot_geometry(robot)
+    objects = (dist.HalfSpace(), dist.Box((0.45, 0.0, 0.1), (0.2, 0.6, 0.4)))
+    P, Q = ca.SX.sym("p", 6), ca.SX.sym("q", robot.n_joints)
+    frames = forward_kinematics(robot, P, Q)
+    d = ca.vertcat(collision_eval.self_distances_sx(geom, frames),
+                   collision_eval.environment_distances_sx(geom, frames, objects))
+    J = ca.Function("J", [P, Q], [ca.jacobian(d, Q)])
+    assert np.abs(np.array(J(np.zeros(6), np.zeros(robot.n_joints)))).max() <= 2.0
+
+    def d_np(q):
+        T = collision_eval.body_transforms_np(robot, geom.bodies, np.zeros((len(q), 6)), q)
+        return np.hstack([collision_eval.self_distances_np(geom, T),
+                          collision_eval.environment_distances_np(geom, T, objects).reshape(len(q), -1)])
+
+    q0, h = _random_q(robot, np.random.default_rng(8), 3), 1e-6
+    for q in q0:
+        steps = np.eye(robot.n_joints) * h
+        fd = (d_np(q + steps) - d_np(q - steps)).T / (2 * h)
+        assert np.abs(np.array(J(np.zeros(6), q)) - fd).max() <= 1e-5
+
+
 # ---- the fits -----------------------------------------------------------------------------------------------
 def _outside_m(points, fits) -> float:
     """How far the worst point lies outside the union of the primitives [m] (<= 0: all inside)."""
@@ -366,6 +396,19 @@ def test_urdf_element_kinds_are_never_closer_than_coal_says(tmp_path):
     pose = np.zeros((300, 6))
     worst, _ = containment_excess(robot, geom, CoalOracle(robot), pose, q)
     assert worst <= COAL_TOL_M
+
+
+def test_capsule_elements_are_read_as_they_are(tmp_path):
+    """<capsule radius length> (Drake's and Gazebo's extension, along the shape's z) is a capsule."""
+    from posture_opt.model import collision_urdf
+
+    text = ('<robot name="c"><link name="a"><collision><origin xyz="0 0 1" rpy="1.5707963267948966 0 0"/>'
+            '<geometry><capsule radius="0.1" length="0.4"/></geometry></collision></link></robot>')
+    (tmp_path / "c.urdf").write_text(text)
+    (c,) = collision_urdf.read_collisions(tmp_path / "c.urdf")
+    (p,) = collision._element_primitives(c, "a", np.eye(4))
+    np.testing.assert_allclose([p.a_m, p.b_m], [[0, 0.2, 1], [0, -0.2, 1]], atol=1e-15)
+    assert p.radius_m == 0.1 and p.source == "capsule"
 
 
 def test_srdf_beside_the_urdf_is_read(tmp_path):

@@ -202,7 +202,8 @@ def override(primitives: list[Primitive], spec, doc, placements) -> list[Primiti
     for link, shapes in spec.links.items():
         body, T = placements[link]
         for s in shapes:
-            a, b = (s.centre_m or (0, 0, 0),) * 2 if s.kind == "sphere" else (s.from_m, s.to_m)
+            centre = s.centre_m or (0.0, 0.0, 0.0)
+            a, b = (centre, centre) if s.kind == "sphere" else (s.from_m, s.to_m)
             out.append(_placed(link, body, T, a, b, s.radius_m, "robot file"))
     return out
 
@@ -221,7 +222,10 @@ def _structural(robot, primitives, ignored, srdf) -> tuple[list, list]:
     for la, lb in combinations(sorted(body), 2):
         reason = ("same body" if body[la] == body[lb] else "adjacent" if _pair(body[la], body[lb]) in adjacent
                   else "ignored" if (la, lb) in ignored else "srdf" if (la, lb) in srdf else None)
-        (excluded.append(ExcludedPair((la, lb), reason)) if reason else keep.append((la, lb)))
+        if reason:
+            excluded.append(ExcludedPair((la, lb), reason))
+        else:
+            keep.append((la, lb))
     return keep, excluded
 
 

@@ -15,10 +15,10 @@ Method (deterministic: the same mesh gives the same primitives, bit for bit).
    between the two convex sets). Of the three axes, the capsule of least excess is kept.
 2. Pieces: the whole mesh first; then the piece whose capsule reaches furthest beyond the mesh
    (its excess over the mesh vertices it holds, so that a round end reaching into the
-   neighbouring piece's part of the mesh does not count) is cut in two by a plane across the
-   middle of one of its principal axes (the one whose halves' capsules have the smaller largest
-   excess), with trimesh's plane slice: the triangles are clipped exactly, so the two halves
-   hold every point of the piece. Of this sequence of 1 .. MAX_CAPSULES pieces, the first whose
+   neighbouring piece's part of the mesh does not count) is cut in two by a plane across one of
+   its principal axes at 1/3, 1/2 or 2/3 of its extent (the cut whose halves' capsules have the
+   smaller largest excess), with trimesh's plane slice: the triangles are clipped exactly, so
+   the two halves hold every point of the piece. Of this sequence of 1 .. MAX_CAPSULES pieces, the first whose
    worst excess is within KEEP_WITHIN_M of the least is kept: a capsule's round section around
    a flat part reaches ~0.2 x its thickness beyond it, so a cut pays only where it thins a part.
 3. Containment: a capsule is convex, so holding a piece's vertices it holds their hull, which
@@ -58,10 +58,11 @@ import numpy as np
 
 MAX_CAPSULES = 4
 KEEP_WITHIN_M = 0.001
+CUTS = (1 / 3, 1 / 2, 2 / 3)
 N_DIRECTIONS = 256
 PAD_M = 1e-9
 SPHERE_BELOW_M = 1e-6
-FIT_VERSION = 1
+FIT_VERSION = 2
 CACHE_ENV = "POSTURE_OPT_CACHE_DIR"
 
 
@@ -270,25 +271,26 @@ def _piece(part, V_all: np.ndarray, N: np.ndarray) -> Piece:
     return Piece(part, fit, excess(fit, np.vstack([own, held]), N))
 
 
-def _halves(part, axis: np.ndarray) -> list:
-    """The part cut in two across the middle of its vertices' extent along the axis (trimesh's
-    plane slice, no cap); empty halves dropped."""
+def _halves(part, axis: np.ndarray, fraction: float) -> list:
+    """The part cut in two across the axis at that fraction of its vertices' extent along it
+    (trimesh's plane slice, no cap); empty halves dropped."""
     s = used_vertices(part) @ axis
-    origin = 0.5 * (s.max() + s.min()) * axis
+    origin = (s.min() + fraction * (s.max() - s.min())) * axis
     halves = [part.slice_plane(origin, normal, cap=False) for normal in (axis, -axis)]
     return [h for h in halves if h is not None and len(h.faces)]
 
 
 def _split(piece: Piece, V_all: np.ndarray, N: np.ndarray) -> list[Piece] | None:
-    """The piece cut across the principal axis whose halves' capsules have the smaller largest
-    excess; None when no cut leaves two non-empty halves."""
+    """The piece cut where its halves' capsules have the smaller largest excess, across one of its
+    principal axes at one of CUTS of its extent; None when no cut leaves two non-empty halves."""
     best = None
     for axis in principal_axes(used_vertices(piece.mesh)):
-        halves = _halves(piece.mesh, axis)
-        if len(halves) == 2:
-            pieces = [_piece(h, V_all, N) for h in halves]
-            if best is None or max(p.excess_m for p in pieces) < max(p.excess_m for p in best):
-                best = pieces
+        for fraction in CUTS:
+            halves = _halves(piece.mesh, axis, fraction)
+            if len(halves) == 2:
+                pieces = [_piece(h, V_all, N) for h in halves]
+                if best is None or max(p.excess_m for p in pieces) < max(p.excess_m for p in best):
+                    best = pieces
     return best
 
 
@@ -338,7 +340,7 @@ def cache_dir() -> Path:
 def cache_key(data: bytes, scale) -> str:
     """SHA-256 of the mesh file's bytes, its scale and the fit's parameters."""
     params = {"scale": [float(x) for x in scale], "version": FIT_VERSION, "max": MAX_CAPSULES,
-              "keep": KEEP_WITHIN_M, "directions": N_DIRECTIONS, "pad": PAD_M}
+              "keep": KEEP_WITHIN_M, "cuts": CUTS, "directions": N_DIRECTIONS, "pad": PAD_M}
     return hashlib.sha256(data + json.dumps(params, sort_keys=True).encode()).hexdigest()
 
 

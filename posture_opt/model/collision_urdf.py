@@ -5,7 +5,8 @@ the link frame and their geometry), the files their meshes name, and an SRDF's
 Frames: a collision element's ``<origin xyz rpy>`` places its geometry in its link's frame,
 T_link_shape = [Rz(yaw) Ry(pitch) Rx(roll), xyz] (URDF's convention); a cylinder's or capsule's
 axis is the shape frame's z, its length along it centred on the origin (``<capsule>`` is not URDF
-1.0 but Drake and Gazebo read it so: the cylinder between the two half-spheres).
+1.0 but Drake and Gazebo read it so: the cylinder between the two half-spheres; read here, though
+model/urdf.py's parser, yourdfpy, refuses a URDF holding one: "Unknown tag: capsule").
 
 Mesh files (``<mesh filename=... scale=...>``), the first that exists of:
 - ``package://PKG/REST``: REST under a folder named PKG above the URDF (a ROS package holding its

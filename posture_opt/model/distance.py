@@ -13,8 +13,11 @@ Smoothing (each step lowers a distance, never raises it, so the primitives stay 
 - softmin:  smin_tau(x_1..x_n) = m - tau log sum_i exp(-(x_i - m)/tau),  m = min_i x_i,
             tau = TAU_M = 1e-4 m:  min - tau ln n <= smin <= min, smooth where two x_i cross
             (the expression's derivative with respect to m is zero, so m's kink does not show).
-Clamps clamp(t) = min(max(t, 0), 1) stay hard: each sits where the value it feeds is stationary
-in t, so the distance stays C^1 across it.
+Clamps clamp(t) = 0 if t <= 0, 1 if t >= 1, else t stay hard: each sits where the value it feeds
+is stationary in t, so the distance stays C^1 across it. They are written as if_else, not min/max,
+so that a parameter clamped exactly at a bound (t = 0/DEN at parallel segments, a segment parallel
+to a box face) has derivative 0: min/max split a tie's derivative in half and pass on that of
+t = num/(den + DEN), ~1/DEN.
 
 Formulas (points a, b, c, p; radii r; segments [a, b] with u = b - a):
 - point-segment: t = clamp((p - a).u / (u.u + DEN)),  d_ps(p; a, b) = |p - a - t u|_eta;
@@ -68,10 +71,11 @@ class Ops:
     exp: Callable
     log: Callable
     fabs: Callable
+    where: Callable  # where(condition, if_true, if_false)
 
 
-NUMPY = Ops(np.minimum, np.maximum, np.sqrt, np.exp, np.log, np.abs)
-CASADI = Ops(ca.fmin, ca.fmax, ca.sqrt, ca.exp, ca.log, ca.fabs)
+NUMPY = Ops(np.minimum, np.maximum, np.sqrt, np.exp, np.log, np.abs, np.where)
+CASADI = Ops(ca.fmin, ca.fmax, ca.sqrt, ca.exp, ca.log, ca.fabs, ca.if_else)
 
 
 # ---- the environment ------------------------------------------------------------------------------
@@ -124,7 +128,8 @@ def softmin(o: Ops, xs, tau: float = TAU_M):
 
 
 def clamp01(o: Ops, t):
-    return o.fmin(o.fmax(t, 0.0), 1.0)
+    """t clamped to [0, 1], with derivative 0 at and beyond the bounds."""
+    return o.where(t <= 0.0, 0.0, o.where(t >= 1.0, 1.0, t))
 
 
 # ---- primitives against primitives -----------------------------------------------------------------
