@@ -87,6 +87,10 @@ class HalfSpace:
     offset_m: float = 0.0
     name: str = "ground"
 
+    def __post_init__(self):
+        if not abs(float(np.linalg.norm(self.normal)) - 1.0) <= 1e-9:
+            raise ValueError(f"a half-space's normal is a unit vector, not {self.normal}")
+
 
 @dataclass(frozen=True)
 class Box:
@@ -97,6 +101,13 @@ class Box:
     size_m: tuple[float, float, float]
     R_world_box: tuple = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
     name: str = "box"
+
+    def __post_init__(self):
+        R = np.asarray(self.R_world_box, float)
+        if not (R.shape == (3, 3) and np.abs(R.T @ R - np.eye(3)).max() <= 1e-9 and np.linalg.det(R) > 0):
+            raise ValueError(f"a box's R_world_box is a rotation matrix, not {self.R_world_box}")
+        if not all(s > 0 for s in self.size_m):
+            raise ValueError(f"a box's sizes are positive, not {self.size_m}")
 
 
 # ---- vector helpers (tuples of components) ---------------------------------------------------------
