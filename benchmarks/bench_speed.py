@@ -153,6 +153,7 @@ def reference_ga(rev: str = BASE_REV):
     load("_reference_ga_ops", show("posture_opt/backends/ga_ops.py"))
     text = show("posture_opt/backends/ga.py").replace("from . import ga_ops as ops",
                                                        "from . import _reference_ga_ops as ops")
+    text = text.replace("from ..config.validate import", "from ..config.validation import")  # since moved
     return load("_reference_ga", text)
 
 
