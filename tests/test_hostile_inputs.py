@@ -336,7 +336,7 @@ def test_seeded_mutants_load_or_raise_input_error(tmp_path):
     # a loaded problem costs ~0.1 s of CasADi, a profile ~1 ms: profiles weigh double to stay fast
     sources = sorted(PROBLEMS.glob("*.yaml")) + [robot] * 4 + sorted(SOLVERS.glob("*.yaml")) * 2
     crashes, outcomes = [], {"load": 0, "InputError": 0}
-    t0 = time.monotonic()
+    t0 = time.process_time()  # CPU time: what the parser spends, whatever the load
     for i in range(N_MUTANTS):
         src = rng.choice(sources)
         rel = src.relative_to(ROOT)
@@ -362,7 +362,7 @@ def test_seeded_mutants_load_or_raise_input_error(tmp_path):
             target.write_text(original)
     assert not crashes, "\n".join(map(str, crashes))
     assert outcomes["load"] > 20 and outcomes["InputError"] > 100, outcomes  # the mutants do both
-    assert time.monotonic() - t0 < 60  # about 10 s on an idle machine
+    assert time.process_time() - t0 < 60  # about 10 s of CPU
 
 
 # ---- solve without a feasible posture, in text ----------------------------------------------------
