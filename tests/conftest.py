@@ -53,3 +53,19 @@ def fake_violations(problem, v_kinematic, v_load) -> dict:
     V[:, names.index("ik_reach")] = v_kinematic
     V[:, names.index(load)] = v_load
     return {"violation": V, "excess": V.copy()}
+
+
+def run_cli(capsys, *argv):
+    """(exit code, stdout, stderr) of the command line run in this process."""
+    from posture_opt.cli import main
+
+    code = main([str(a) for a in argv])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def edit(path, old, new):
+    """Replace the first ``old`` of a file by ``new`` (the text must be there)."""
+    text = path.read_text()
+    assert old in text, old
+    path.write_text(text.replace(old, new, 1))

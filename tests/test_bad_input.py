@@ -7,21 +7,10 @@ import sys
 
 import pytest
 
-from posture_opt.cli import main
 
-from conftest import PROBLEMS
-
-
-def run_cli(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out = capsys.readouterr()
-    return code, out.out, out.err
+from conftest import PROBLEMS, edit, run_cli
 
 
-def edit(path, old, new):
-    text = path.read_text()
-    assert old in text, old
-    path.write_text(text.replace(old, new, 1))
 
 
 def test_initial_pose_evaluates(capsys):

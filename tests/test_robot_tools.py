@@ -15,22 +15,12 @@ from posture_opt.cli import main
 from posture_opt.model import chains, ik_numeric, placement, spatial
 from posture_opt.model.loading import load_robot
 
-from conftest import PROBLEMS
+from conftest import PROBLEMS, edit, run_cli
 
 G1 = PROBLEMS / "robots" / "g1.yaml"
 PAPER = PROBLEMS / "robots" / "humanoid18.yaml"
 
 
-def run_cli(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def edit(path, old, new):
-    text = path.read_text()
-    assert old in text, old
-    path.write_text(text.replace(old, new, 1))
 
 
 def simple_humanoid_urdf():

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .common import first_use, named_items
 
 POSE_KEYS = ("Px", "Py", "Pz", "Rx", "Ry", "Rz")
 
@@ -94,7 +95,7 @@ def parse_joint_angles(robot, text: str | None, flag: str = "--q") -> dict[int, 
     within its position limits."""
     out: dict[int, float] = {}
     by_name = {j.name: j for j in robot.joints}
-    for name, value in _items(text, flag):
+    for name, value in named_items(text, flag):
         j = by_name.get(name)
         if j is None:
             raise InputError("command line", f"{flag} {name}", f"a joint of robot '{robot.name}' "
@@ -115,14 +116,9 @@ def parse_body_pose(text: str | None, flag: str = "--pose", base=None) -> np.nda
     -> pose (6,) [m, rad]."""
     pose = np.zeros(6) if base is None else np.array(base, float)
     seen = set()
-    for key, value in _items(text, flag):
-        key = key[:-4] if key.endswith("_deg") else key
-        if key not in POSE_KEYS:
-            raise InputError("command line", f"{flag} {key}", f"a body-pose component among {list(POSE_KEYS)}",
-                             repr(key))
-        if key in seen:
-            raise InputError("command line", f"{flag} {key}", "each component once", "a repeat")
-        seen.add(key)
+    for key, value in named_items(text, flag):
+        key = first_use(key[:-4] if key.endswith("_deg") else key, POSE_KEYS, seen, flag,
+                        f"a body-pose component among {list(POSE_KEYS)}")
         k = POSE_KEYS.index(key)
         limit = 360.0 if k >= 3 else 100.0
         if not abs(value) <= limit:
@@ -130,21 +126,6 @@ def parse_body_pose(text: str | None, flag: str = "--pose", base=None) -> np.nda
                              f"{value:g}")
         pose[k] = math.radians(value) if k >= 3 else value
     return pose
-
-
-def _items(text: str | None, flag: str):
-    """(name, finite number) of each ``name=value`` item of a comma-separated list."""
-    for item in filter(None, (s.strip() for s in (text or "").split(","))):
-        if "=" not in item:
-            raise InputError("command line", flag, "NAME=VALUE items separated by commas", repr(item))
-        name, _, raw = item.partition("=")
-        try:
-            value = float(raw)
-        except ValueError:
-            raise InputError("command line", f"{flag} {name.strip()}", "a number", repr(raw.strip())) from None
-        if not math.isfinite(value):
-            raise InputError("command line", f"{flag} {name.strip()}", "a finite number", repr(raw.strip()))
-        yield name.strip(), value
 
 
 def zero_posture(robot) -> np.ndarray:

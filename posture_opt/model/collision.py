@@ -152,22 +152,6 @@ def _mesh_fits(c: collision_urdf.UrdfCollision) -> tuple:
                          str(exc)) from None
 
 
-def link_placements(urdf_doc, base: str) -> dict[str, tuple[str, np.ndarray]]:
-    """{URDF link: (its body, T_body_link 4x4)} for the base's subtree (model/urdf.py's merging)."""
-    children: dict[str, list] = {}
-    for j in urdf_doc.model.joints:
-        children.setdefault(j.parent, []).append(j)
-    out, stack = {base: (base, np.eye(4))}, [base]
-    while stack:
-        link = stack.pop()
-        body, T = out[link]
-        for j in children.get(link, []):
-            T_origin = np.eye(4) if j.origin is None else np.asarray(j.origin, float)
-            out[j.child] = (body, T @ T_origin) if j.type == "fixed" else (j.name, np.eye(4))
-            stack.append(j.child)
-    return out
-
-
 def urdf_primitives(robot, placements) -> list[Primitive]:
     """The primitives of every <collision> element of the base's subtree."""
     out = []
@@ -305,6 +289,7 @@ def robot_geometry(robot) -> RobotGeometry | None:
     if spec is None:
         return None
     if urdf:
+        from .link_geometry import link_placements
         from .urdf import read_urdf
 
         placements = link_placements(read_urdf(robot.urdf_path), robot.base)
